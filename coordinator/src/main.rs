@@ -227,6 +227,12 @@ enum BenchArea {
     ///
     /// Example: popsynth bench sph --scaling --out bench-out
     Sph(bench::sph::SphArgs),
+    /// Scaling laws against SPH over a grid of giant impacts (γ × v/v_esc × angle), each run
+    /// as the SPH scene a formation run would hand to an SPH job: regimes, largest-remnant
+    /// masses and cost, in impacts.csv and impacts.png.
+    ///
+    /// Example: popsynth bench impacts --n 4000 --hours 24 --out bench-out
+    Impacts(bench::impacts::ImpactArgs),
     /// Collision outcome model: cost of one resolve per regime, and the two-body remnant
     /// placement against integrating the relative orbit (wall time against error).
     Collision,
@@ -365,6 +371,7 @@ fn main() -> Result<()> {
                 BenchArea::Nbody { no_rebound } => bench::nbody::run(&opts, !no_rebound),
                 BenchArea::Jobs => bench::jobs::run(&opts),
                 BenchArea::Sph(args) => bench::sph::run(&opts, &args),
+                BenchArea::Impacts(args) => bench::impacts::run(&opts, &args),
                 BenchArea::Collision => bench::collision::run(&opts),
                 BenchArea::Disc => bench::disc::run(&opts),
                 BenchArea::Population { calibrate, n_discs } => {

@@ -6,6 +6,7 @@ pub mod checksum;
 pub mod error;
 pub mod formation;
 pub mod h5;
+pub mod impacts;
 pub mod ingest;
 pub mod migrate;
 pub mod outputs;
@@ -15,7 +16,9 @@ pub mod sys;
 
 pub use error::StoreError;
 pub use formation::{CollisionRow, FormationRows, PlanetRow, SampledIc};
+pub use impacts::{ImpactCompletion, ImpactState, Queued};
 pub use store::{
-    AfterFailure, Backend, BodyRow, Checkpoint, Claim, Completion, EventRow, Lease, NewPopulation,
-    NewSystem, OpenMode, OutputRow, RequeueFilter, StatusReport, Store, SubmitOutcome,
+    AfterFailure, Backend, BodyRow, Checkpoint, CheckpointData, Claim, Completion, EventRow, Lease,
+    NewPopulation, NewSystem, OpenMode, OutputRow, RequeueFilter, StatusReport, Store,
+    SubmitOutcome,
 };

@@ -34,6 +34,12 @@ const MIGRATIONS: &[Migration] = &[
         sqlite: include_str!("../../migrations/sqlite/0003_formation.sql"),
         postgres: include_str!("../../migrations/postgres/0003_formation.sql"),
     },
+    Migration {
+        version: 4,
+        name: "0004_impacts",
+        sqlite: include_str!("../../migrations/sqlite/0004_impacts.sql"),
+        postgres: include_str!("../../migrations/postgres/0004_impacts.sql"),
+    },
 ];
 
 /// Newest schema version this binary knows.

@@ -62,6 +62,14 @@ pub fn write(
             let t = f.tracks();
             h5::formation::write(p, &t.planets, &t.disc)
         })?),
+        SceneRun::Sph(r) => {
+            if let Some(s) = r.impact() {
+                let analysis = serde_json::to_string(&s.last).ok();
+                rows.push(write_one(dir, stem, "snapshot", tag, |p| {
+                    h5::swift::write_state(p, &s.cfg, &s.state, analysis.as_deref())
+                })?);
+            }
+        }
         SceneRun::Nbody(_) => {}
     }
     Ok(rows)

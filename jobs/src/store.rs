@@ -13,6 +13,7 @@ use sqlx::{Any, AnyPool, AssertSqlSafe, Row, Transaction};
 
 use crate::error::StoreError;
 use crate::formation::{FormationRows, SampledIc};
+use crate::impacts::ImpactCompletion;
 use crate::migrate;
 
 /// Which database a URL names.
@@ -119,6 +120,20 @@ pub struct Checkpoint {
     pub cpu_seconds: f64,
 }
 
+/// A checkpoint to store: the run's bytes and where it stands.
+#[derive(Clone, Copy, Debug)]
+pub struct CheckpointData<'a> {
+    /// Simulated time, yr.
+    pub sim_time: f64,
+    /// serde_json of the resumable run.
+    pub bytes: &'a [u8],
+    /// Compute wall and CPU time summed up to here, s.
+    pub wall_seconds: f64,
+    pub cpu_seconds: f64,
+    /// Progress, 0..1.
+    pub progress: f64,
+}
+
 /// A population to submit.
 #[derive(Clone, Debug)]
 pub struct NewPopulation {
@@ -213,6 +228,8 @@ pub struct Completion {
     pub outputs: Vec<OutputRow>,
     /// Planets, collisions and outcome columns of a formation run.
     pub formation: Option<FormationRows>,
+    /// The outcome of an SPH child (its `impacts` row).
+    pub impact: Option<ImpactCompletion>,
 }
 
 /// One file a finished system wrote (table `outputs`).
@@ -657,7 +674,8 @@ impl Store {
                 .await?
                 .map(|r| r.try_get(0))
                 .transpose()?,
-            None => None,
+            // An SPH child carries its scene in its `impacts` row.
+            None => self.impact_scene(&mut tx, job_id).await?,
         };
         self.event(
             &mut tx,
@@ -704,6 +722,7 @@ impl Store {
                 .await?;
             if state == "failed" {
                 self.mark_system(tx, id, "failed").await?;
+                self.child_ended(tx, id, "failed", Some(&err)).await?;
             }
         }
         Ok(rows.len() as u64)
@@ -725,7 +744,7 @@ impl Store {
         Ok(())
     }
 
-    async fn event(
+    pub(crate) async fn event(
         &self,
         tx: &mut Transaction<'static, Any>,
         job_id: i64,
@@ -760,7 +779,7 @@ impl Store {
     }
 
     /// Lock the job row under the lease inside `tx`, or fail with `LeaseLost`.
-    async fn fence(
+    pub(crate) async fn fence(
         &self,
         tx: &mut Transaction<'static, Any>,
         lease: &Lease,
@@ -842,13 +861,38 @@ impl Store {
         cpu_seconds: f64,
         progress: f64,
     ) -> Result<i64, StoreError> {
-        let checksum = crate::checksum::crc32_hex(bytes);
         let mut tx = self.begin().await?;
         self.fence(&mut tx, lease).await?;
+        let seq = self
+            .insert_checkpoint(
+                &mut tx,
+                lease,
+                &CheckpointData {
+                    sim_time,
+                    bytes,
+                    wall_seconds,
+                    cpu_seconds,
+                    progress,
+                },
+            )
+            .await?;
+        tx.commit().await?;
+        Ok(seq)
+    }
+
+    /// Inserts a checkpoint inside `tx` (the caller has fenced the lease) and keeps the newest
+    /// two. Returns its sequence.
+    pub(crate) async fn insert_checkpoint(
+        &self,
+        tx: &mut Transaction<'static, Any>,
+        lease: &Lease,
+        cp: &CheckpointData<'_>,
+    ) -> Result<i64, StoreError> {
+        let checksum = crate::checksum::crc32_hex(cp.bytes);
         let seq: i64 =
             sqlx::query("SELECT COALESCE(MAX(seq), 0) + 1 FROM checkpoints WHERE job_id = $1")
                 .bind(lease.job_id)
-                .fetch_one(&mut *tx)
+                .fetch_one(&mut **tx)
                 .await?
                 .try_get(0)?;
         sqlx::query(self.sql(
@@ -857,32 +901,31 @@ impl Store {
         ))
         .bind(lease.job_id)
         .bind(seq)
-        .bind(sim_time)
-        .bind(bytes.to_vec())
+        .bind(cp.sim_time)
+        .bind(cp.bytes.to_vec())
         .bind(&checksum)
         .bind(&lease.lease_id)
-        .bind(wall_seconds)
-        .bind(cpu_seconds)
-        .execute(&mut *tx)
+        .bind(cp.wall_seconds)
+        .bind(cp.cpu_seconds)
+        .execute(&mut **tx)
         .await?;
         sqlx::query("DELETE FROM checkpoints WHERE job_id = $1 AND seq <= $2")
             .bind(lease.job_id)
             .bind(seq - 2)
-            .execute(&mut *tx)
+            .execute(&mut **tx)
             .await?;
         sqlx::query("UPDATE jobs SET progress = $2 WHERE id = $1")
             .bind(lease.job_id)
-            .bind(progress)
-            .execute(&mut *tx)
+            .bind(cp.progress)
+            .execute(&mut **tx)
             .await?;
         self.event(
-            &mut tx,
+            tx,
             lease.job_id,
             "checkpoint",
-            &format!("seq={seq} t={sim_time}"),
+            &format!("seq={seq} t={}", cp.sim_time),
         )
         .await?;
-        tx.commit().await?;
         Ok(seq)
     }
 
@@ -922,6 +965,8 @@ impl Store {
         self.event(&mut tx, lease.job_id, "error", message).await?;
         let after = if state == "failed" {
             self.mark_system(&mut tx, lease.job_id, "failed").await?;
+            self.child_ended(&mut tx, lease.job_id, "failed", Some(message))
+                .await?;
             AfterFailure::Failed
         } else {
             AfterFailure::Requeued
@@ -959,6 +1004,17 @@ impl Store {
         .await?;
         let system_id: Option<i64> = row.try_get(0)?;
         let attempts: i64 = row.try_get(1)?;
+        if let Some(ic) = &c.impact {
+            self.complete_impact(
+                &mut tx,
+                lease.job_id,
+                ic,
+                &c.result,
+                c.wall_seconds,
+                c.cpu_seconds,
+            )
+            .await?;
+        }
         if let Some(sid) = system_id {
             sqlx::query(
                 "UPDATE systems SET status = 'done', result = $2, summary = $3 WHERE id = $1",
@@ -1229,6 +1285,7 @@ impl Store {
             let id: i64 = r.try_get(0)?;
             let sid: Option<i64> = r.try_get(1)?;
             self.event(tx, id, "cancelled", "popsynth cancel").await?;
+            self.child_ended(tx, id, "cancelled", None).await?;
             if let Some(s) = sid {
                 sqlx::query(
                     "UPDATE systems SET status = 'cancelled' WHERE id = $1 AND status = 'pending'",

@@ -3,16 +3,28 @@
 /// CPU time consumed by the calling thread, s. Linux `/proc/thread-self/schedstat` (ns on
 /// CPU); falls back to utime + stime of `/proc/thread-self/stat` at USER_HZ = 100.
 pub fn thread_cpu_seconds() -> f64 {
-    if let Ok(s) = std::fs::read_to_string("/proc/thread-self/schedstat") {
-        if let Some(ns) = s
-            .split_whitespace()
-            .next()
-            .and_then(|v| v.parse::<u64>().ok())
-        {
-            return ns as f64 * 1e-9;
+    cpu_seconds("thread-self")
+}
+
+/// CPU time consumed by the whole process (all threads, e.g. a rayon pool), s: utime + stime
+/// of `/proc/self/stat` at USER_HZ = 100.
+pub fn process_cpu_seconds() -> f64 {
+    cpu_seconds("self")
+}
+
+fn cpu_seconds(who: &str) -> f64 {
+    if who == "thread-self" {
+        if let Ok(s) = std::fs::read_to_string("/proc/thread-self/schedstat") {
+            if let Some(ns) = s
+                .split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<u64>().ok())
+            {
+                return ns as f64 * 1e-9;
+            }
         }
     }
-    if let Ok(s) = std::fs::read_to_string("/proc/thread-self/stat") {
+    if let Ok(s) = std::fs::read_to_string(format!("/proc/{who}/stat")) {
         // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
         if let Some(rest) = s.rsplit_once(')').map(|(_, r)| r) {
             let f: Vec<&str> = rest.split_whitespace().collect();

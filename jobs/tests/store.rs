@@ -93,6 +93,7 @@ fn completion(result: &str) -> Completion {
         cpu_seconds: 0.4,
         outputs: vec![],
         formation: None,
+        impact: None,
     }
 }
 

@@ -9,6 +9,7 @@
 
 pub mod collision;
 pub mod disc;
+pub mod impact;
 pub mod migration;
 pub mod nbody;
 pub mod planet;

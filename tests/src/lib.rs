@@ -318,6 +318,7 @@ pub fn table_counts(db: &str) -> Vec<(String, i64)> {
         "outputs",
         "planets",
         "collisions",
+        "impacts",
         "schema_migrations",
     ]
     .iter()

@@ -7,7 +7,10 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context, Result};
-use jobs::{AfterFailure, Claim, Completion, Lease, OpenMode, Store, StoreError};
+use jobs::{
+    AfterFailure, CheckpointData, Claim, Completion, Lease, OpenMode, Queued, Store, StoreError,
+};
+use model::impact::{Resolution, SphMode, SphOutcome};
 use model::scene::{Scene, SceneRun};
 
 use crate::{Args, Control};
@@ -145,6 +148,8 @@ pub enum Outcome {
     Failed,
     /// The lease was lost (reclaimed, cancelled): nothing more was written.
     LeaseLost,
+    /// Parked in `waiting` on its SPH child (resolve mode).
+    Waiting,
 }
 
 struct Resume {
@@ -314,7 +319,25 @@ async fn drive(
     let mut last_cp = Instant::now();
     let mut usr1_seen = c.usr1.load(Ordering::SeqCst);
     let mut t_now = 0.0;
+    // Requests already handed to the store by this claim (record mode is idempotent anyway).
+    let mut handed = 0usize;
+    let mut finished = false;
     loop {
+        if let Some(sid) = system_id {
+            let cp = Cp {
+                t: t_now,
+                wall: *wall,
+                cpu: *cpu,
+                progress: *progress.lock().unwrap(),
+            };
+            if let Some(out) = impacts(ctx, lease, sid, &mut run, &mut handed, cp).await? {
+                return Ok(out);
+            }
+        }
+        // Requests of the last slice are handed over above before the results go in.
+        if finished {
+            return complete(ctx, lease, system_id, &run, *wall, *cpu).await;
+        }
         if lost.load(Ordering::SeqCst) {
             return Err(StoreError::LeaseLost {
                 job_id: lease.job_id,
@@ -367,7 +390,8 @@ async fn drive(
             steps = (steps / 2).max(1);
         }
         if p.done {
-            return complete(ctx, lease, system_id, &run, *wall, *cpu).await;
+            finished = true;
+            continue;
         }
         let every = ctx.args.checkpoint_every;
         if !every.is_zero() && last_cp.elapsed() >= every {
@@ -427,6 +451,35 @@ async fn complete(
         Ok(f) => f,
         Err(e) => return fail(ctx, lease, &format!("result ingest: {e}")).await,
     };
+    let impact = match run {
+        SceneRun::Sph(r) => match (r.outcome(), r.impact()) {
+            (Some(outcome), Some(stage)) => {
+                let (run, dir, tag, stem) = (
+                    run.clone(),
+                    ctx.args.data_dir.clone(),
+                    lease.lease_id.clone(),
+                    format!("impacts/{}", lease.job_id),
+                );
+                let rows = tokio::task::spawn_blocking(move || {
+                    jobs::outputs::write(&run, &dir, &stem, &tag)
+                })
+                .await
+                .map_err(|e| anyhow!("output thread failed: {e}"))?
+                .with_context(|| {
+                    format!("writing the snapshot under {}", ctx.args.data_dir.display())
+                })?;
+                Some(jobs::ImpactCompletion {
+                    outcome,
+                    n_particles_end: stage.state.particles.len() as i64,
+                    steps: stage.state.step as i64,
+                    particle_updates: stage.updates,
+                    snapshot: rows.into_iter().next().map(|o| (o.path, o.checksum)),
+                })
+            }
+            _ => return fail(ctx, lease, "sph run ended without an impact stage").await,
+        },
+        _ => None,
+    };
     // Files go in place before the fenced commit; see jobs::outputs for why that is safe.
     let outputs = match system_id {
         Some(sid) => {
@@ -456,10 +509,114 @@ async fn complete(
         cpu_seconds: cpu,
         outputs,
         formation,
+        impact,
     };
     retry("complete", || ctx.store.complete(lease, &c)).await?;
     tracing::info!(job = lease.job_id, wall, cpu, "done");
     Ok(Outcome::Done)
+}
+
+/// Where the run stands, for a checkpoint taken while parking.
+#[derive(Clone, Copy)]
+struct Cp {
+    t: f64,
+    wall: f64,
+    cpu: f64,
+    progress: f64,
+}
+
+/// Hands the run's SPH requests to the store: record-mode requests become SPH jobs; a parked
+/// (resolve-mode) collision is settled from its child when that has ended, falls back when the
+/// population's job limit is reached, and otherwise parks the job (`Some(Waiting)`).
+async fn impacts(
+    ctx: &Ctx,
+    lease: &Lease,
+    sid: i64,
+    run: &mut SceneRun,
+    handed: &mut usize,
+    cp: Cp,
+) -> Result<Option<Outcome>> {
+    let requests = run.impact_requests();
+    for req in &requests[(*handed).min(requests.len())..] {
+        if req.mode == SphMode::Record {
+            let q = retry("queue sph job", || {
+                ctx.store.queue_impact(lease, sid, req, None)
+            })
+            .await?;
+            tracing::info!(job = lease.job_id, key = req.key, ?q, "sph record request");
+        }
+    }
+    *handed = requests.len();
+    let Some(req) = run.pending_impact().cloned() else {
+        return Ok(None);
+    };
+    let state = retry("impact state", || ctx.store.impact_state(sid, req.key)).await?;
+    let resolution = match state {
+        Some(st) if st.job_state == "done" => {
+            let outcome = st
+                .result
+                .as_deref()
+                .and_then(|r| serde_json::from_str::<serde_json::Value>(r).ok())
+                .and_then(|v| serde_json::from_value::<SphOutcome>(v["outcome"].clone()).ok());
+            match outcome {
+                Some(o) => Resolution::Sph(Box::new(o)),
+                None => Resolution::Fallback(format!(
+                    "sph job {} is done but its result has no outcome",
+                    st.job_id
+                )),
+            }
+        }
+        Some(st) if st.job_state == "failed" || st.job_state == "cancelled" => {
+            Resolution::Fallback(format!(
+                "sph job {} {} after {} attempt(s): {}",
+                st.job_id,
+                st.job_state,
+                st.attempts,
+                st.error.as_deref().unwrap_or("no error recorded")
+            ))
+        }
+        _ => {
+            let bytes = serde_json::to_vec(&*run)?;
+            let park = CheckpointData {
+                sim_time: cp.t,
+                bytes: &bytes,
+                wall_seconds: cp.wall,
+                cpu_seconds: cp.cpu,
+                progress: cp.progress,
+            };
+            let q = retry("park on sph job", || {
+                ctx.store.queue_impact(lease, sid, &req, Some(park))
+            })
+            .await?;
+            match q {
+                Queued::New { job_id } | Queued::Exists { job_id } => {
+                    tracing::info!(
+                        job = lease.job_id,
+                        sph_job = job_id,
+                        key = req.key,
+                        "waiting on sph job"
+                    );
+                    return Ok(Some(Outcome::Waiting));
+                }
+                Queued::LimitReached { count } => Resolution::Fallback(format!(
+                    "sph.max_jobs = {} reached ({count} sph jobs in the population)",
+                    req.max_jobs
+                )),
+            }
+        }
+    };
+    let applied = match &resolution {
+        Resolution::Sph(_) => "sph".to_string(),
+        Resolution::Fallback(why) => format!("fallback: {why}"),
+    };
+    run.resolve_impact(resolution)
+        .map_err(|e| anyhow!("applying the sph outcome: {e}"))?;
+    retry("mark impact", || {
+        ctx.store.mark_impact_applied(lease, sid, req.key, &applied)
+    })
+    .await?;
+    tracing::info!(job = lease.job_id, key = req.key, %applied, "impact settled");
+    Ok(None)
 }
 
 async fn fail(ctx: &Ctx, lease: &Lease, msg: &str) -> Result<Outcome> {

@@ -121,6 +121,7 @@ fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool) -> Config {
             integrator: Integrator::Hybrid(Hybrid::new(period / acc.steps_per_orbit, acc.epsilon)),
             collision_model: CollisionModel::Ls2012,
             r_eject: 100.0,
+            sph: None,
         },
         embryos,
     }

@@ -4,6 +4,7 @@
 pub mod collision;
 pub mod disc;
 pub mod formation;
+pub mod impacts;
 pub mod jobs;
 pub mod migration;
 pub mod nbody;

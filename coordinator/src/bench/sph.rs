@@ -19,7 +19,7 @@
 
 use super::BenchOptions;
 use crate::plot::{self, Scale, Series};
-use crate::sph_cmd::{run_scene_observed, BodyInput, SphScene};
+use crate::sph_cmd::{run_scene_observed, BodyInput, ImpactScene, SphScene};
 use anyhow::{Context, Result};
 use model::collision::{setup_pair, setup_relative, CollisionModel, Resolver, Units};
 use model::sph::eos::{EosTable, TillotsonMaterial};
@@ -100,6 +100,7 @@ fn earth_spec(n: usize) -> BodySpec {
         t_mantle: 1500.0,
         n_particles: n,
         thermal: ThermalModel::ConstantU,
+        envelope: None,
     }
 }
 
@@ -317,23 +318,28 @@ fn body_input(mass_earth: f64) -> BodyInput {
         t_core: 1800.0,
         t_mantle: 1500.0,
         thermal: ThermalModel::ColdCurve,
+        envelope_fraction: 0.0,
+        t_envelope: 2000.0,
     }
 }
 
 fn impact_scene(n: usize, separation: f64, duration_h: f64, out: &std::path::Path) -> SphScene {
     SphScene {
-        kind: "sph".into(),
-        target: body_input(TARGET_EARTH),
-        impactor: body_input(IMPACTOR_EARTH),
-        n_particles: n,
-        v_over_vesc: V_OVER_VESC,
-        angle_deg: ANGLE_DEG,
-        separation,
-        duration_h,
-        output_every_h: 0.25,
+        impact: ImpactScene {
+            kind: "sph".into(),
+            target: body_input(TARGET_EARTH),
+            impactor: body_input(IMPACTOR_EARTH),
+            n_particles: n,
+            v_over_vesc: V_OVER_VESC,
+            angle_deg: ANGLE_DEG,
+            separation,
+            duration_h,
+            after_contact: false,
+            output_every_h: 0.25,
+            remove_beyond_radii: 20.0,
+        },
         out_dir: Some(out.to_path_buf()),
         cache_dir: Some(out.join("bodies")),
-        remove_beyond_radii: 20.0,
         resume: None,
     }
 }
@@ -344,12 +350,8 @@ fn impact_scene(n: usize, separation: f64, duration_h: f64, out: &std::path::Pat
 /// particles costs more than the measurement); the step is set by the
 /// contact shock, so the rate is representative of the impact phase.
 fn impact_wall_time(opts: &BenchOptions, args: &SphArgs) -> Result<()> {
-    let scene = impact_scene(args.impact_n, 1.0, 1.0, &opts.out);
-    let (nt, ni) = scene.n_split();
-    let (st, si) = (
-        scene.body_spec(&scene.target, nt),
-        scene.body_spec(&scene.impactor, ni),
-    );
+    let scene = impact_scene(args.impact_n, 1.0, 1.0, &opts.out).impact;
+    let [st, si] = scene.body_specs();
     let (pt, pi) = (profile_of(&st)?, profile_of(&si)?);
     let mut p = place_particles(&st, &pt, 1.1427, 0);
     let mut q = place_particles(&si, &pi, 1.1427, p.len() as u64);
@@ -440,6 +442,7 @@ fn profile_csv_one(opts: &BenchOptions, thermal: ThermalModel, tag: &str) -> Res
         t_mantle: 1500.0,
         n_particles: 1000,
         thermal,
+        envelope: None,
     };
     let prof = profile_of(&spec)?;
     let rows: Vec<Vec<String>> = (0..prof.r.len())
@@ -532,7 +535,7 @@ fn convergence(opts: &BenchOptions, args: &SphArgs) -> Result<()> {
         "invalid --hours-after-contact {} (allowed: 0 < h <= 200)",
         args.hours_after_contact
     );
-    let probe = impact_scene(1000, 2.0, 1.0, &opts.out);
+    let probe = impact_scene(1000, 2.0, 1.0, &opts.out).impact;
     let (rt, ri) = (
         profile_of(&probe.body_spec(&probe.target, 1000))?.radius,
         profile_of(&probe.body_spec(&probe.impactor, 1000))?.radius,

@@ -17,6 +17,23 @@ use model::sph::Particles;
 
 const NTYPES: usize = 7;
 
+/// [`write_snapshot`] with the box sized to hold every particle: 2.2 × the largest
+/// coordinate magnitude (m), so the particles sit inside SWIFT's [0, BoxSize) after the shift.
+pub fn write_state(
+    path: &Path,
+    cfg: &SimConfig,
+    s: &SimState,
+    analysis_json: Option<&str>,
+) -> Result<()> {
+    let r = s
+        .particles
+        .pos
+        .iter()
+        .map(|x| x.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+        .fold(0.0, f64::max);
+    write_snapshot(path, cfg, s, 2.2 * r, analysis_json)
+}
+
 /// Write one snapshot file with restart data. `box_size` (m) sets BoxSize and
 /// the coordinate shift; `analysis_json` is stored as an attribute if given.
 pub fn write_snapshot(

@@ -259,6 +259,9 @@ pub struct PopulationSpec {
     /// Formation-scene `[steps]` keys for every system (formation-step control).
     #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
     pub steps: toml::Table,
+    /// Formation-scene `[sph]` policy for every system (giant impacts handed to SPH).
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub sph: toml::Table,
 }
 
 fn default_n_embryos() -> usize {
@@ -284,6 +287,7 @@ impl PopulationSpec {
             solids: toml::Table::new(),
             nbody: toml::Table::new(),
             steps: toml::Table::new(),
+            sph: toml::Table::new(),
         }
     }
 

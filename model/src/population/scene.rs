@@ -11,7 +11,7 @@ fn table(pairs: impl IntoIterator<Item = (&'static str, Value)>) -> Table {
 
 /// The `kind = "formation"` scene table of `draw` under `spec`: the star, the sampled disc
 /// (profile, dust-to-gas ratio, wind rate), the embryos (masses in M⊕, angles in degrees)
-/// and the run settings of the spec. The spec's `[solids]`, `[nbody]` and `[steps]`
+/// and the run settings of the spec. The spec's `[solids]`, `[nbody]`, `[steps]` and `[sph]`
 /// override tables are copied as given; the scene parser validates them.
 pub fn formation_table(spec: &PopulationSpec, draw: &SystemDraw) -> Table {
     let d = &draw.disc;
@@ -63,6 +63,9 @@ pub fn formation_table(spec: &PopulationSpec, draw: &SystemDraw) -> Table {
     scene.insert("nbody".into(), Value::Table(nbody));
     if !spec.steps.is_empty() {
         scene.insert("steps".into(), Value::Table(spec.steps.clone()));
+    }
+    if !spec.sph.is_empty() {
+        scene.insert("sph".into(), Value::Table(spec.sph.clone()));
     }
     let deg = f64::to_degrees;
     let embryos = draw

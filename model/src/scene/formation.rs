@@ -39,11 +39,14 @@
 //! default 1/30 of the innermost initial period), `epsilon` (ias15, bs), `r_eject` (AU, 100),
 //! `star_radius` (AU, 0.005); `[steps]` `dt_min`, `dt_max`, `encounter_dt` (yr),
 //! `rel_change`, `encounter_hill`; `[[embryo]]` `name` (default `e<k>`), `mass` (M⊕, 0.0123),
-//! `e`, `inc`, `Omega`, `omega`, `M` (degrees).
+//! `e`, `inc`, `Omega`, `omega`, `M` (degrees); `[sph]` the SPH hand-off policy
+//! ([`crate::impact::SphPolicy`]: `mode` off | record | resolve, `min_total_mass`, `gamma_min`,
+//! `max_envelope_fraction`, `particles`, `duration`, `max_jobs`, ...).
 
 use super::disc::{params_with_solids, tables, DiscToml, StarToml};
 use super::{check, from_table, Progress, RunError, SceneError};
 use crate::collision::CollisionModel;
+use crate::impact::{ImpactRequest, Resolution, SphMode, SphPolicy};
 use crate::migration;
 use crate::nbody::bs::{self, Bs};
 use crate::nbody::hybrid::Hybrid;
@@ -120,6 +123,7 @@ struct SceneToml {
     physics: Option<Physics>,
     nbody: Option<NbodyToml>,
     steps: Option<StepsToml>,
+    sph: Option<SphPolicy>,
     embryo: Vec<EmbryoToml>,
 }
 
@@ -299,6 +303,13 @@ impl FormationScene {
                 integrator,
                 collision_model: n.collision_model.expect("canonical"),
                 r_eject,
+                sph: match &r.sph {
+                    Some(p) => {
+                        p.validate()?;
+                        Some(p.clone()).filter(|p| p.mode != SphMode::Off)
+                    }
+                    None => None,
+                },
             },
             embryos,
         })
@@ -410,5 +421,20 @@ impl FormationRun {
     /// The planets' tracks and disc snapshots.
     pub fn tracks(&self) -> &crate::system::tracks::Tracks {
         self.0.tracks()
+    }
+
+    /// The collision parked for its SPH outcome (resolve mode), if any.
+    pub fn pending_impact(&self) -> Option<&ImpactRequest> {
+        self.0.pending_impact()
+    }
+
+    /// Every SPH request made so far.
+    pub fn impact_requests(&self) -> &[ImpactRequest] {
+        self.0.impact_requests()
+    }
+
+    /// Settles the parked collision; the run then goes on.
+    pub fn resolve_impact(&mut self, resolution: Resolution) -> Result<(), RunError> {
+        self.0.resolve_impact(resolution)
     }
 }

@@ -9,6 +9,7 @@ pub mod disc;
 pub mod formation;
 pub mod nbody;
 pub mod planet;
+pub mod sph;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -56,6 +57,8 @@ pub enum Scene {
     Planet(planet::PlanetScene),
     /// A planetary system formed by the full model.
     Formation(formation::FormationScene),
+    /// A giant impact in SPH.
+    Sph(sph::SphScene),
 }
 
 /// A run failed after it started (a numerical breakdown, never bad input).
@@ -87,6 +90,7 @@ pub enum SceneRun {
     Disc(disc::DiscRun),
     Planet(planet::PlanetRun),
     Formation(formation::FormationRun),
+    Sph(sph::SphRun),
 }
 
 impl Scene {
@@ -106,7 +110,7 @@ impl Scene {
                 return Err(SceneError::invalid(
                     "kind",
                     other,
-                    "a string: nbody, disc, planet, formation",
+                    "a string: nbody, disc, planet, formation, sph",
                 ))
             }
             None if table.contains_key("planet") => "planet".to_string(),
@@ -116,7 +120,7 @@ impl Scene {
             None if table.contains_key("disc") => "disc".to_string(),
             None => {
                 return Err(SceneError::Parse(
-                    "missing field `kind` (allowed: nbody, disc, planet, formation)".into(),
+                    "missing field `kind` (allowed: nbody, disc, planet, formation, sph)".into(),
                 ))
             }
         };
@@ -127,10 +131,11 @@ impl Scene {
             "formation" => Ok(Scene::Formation(formation::FormationScene::from_table(
                 table,
             )?)),
+            "sph" => Ok(Scene::Sph(sph::SphScene::from_table(table)?)),
             other => Err(SceneError::invalid(
                 "kind",
                 format!("{other:?}"),
-                "nbody, disc, planet, formation",
+                "nbody, disc, planet, formation, sph",
             )),
         }
     }
@@ -143,6 +148,7 @@ impl Scene {
             Scene::Disc(s) => s.to_toml_string(),
             Scene::Planet(s) => s.to_toml_string(),
             Scene::Formation(s) => s.to_toml_string(),
+            Scene::Sph(s) => s.to_toml_string(),
         }
     }
 
@@ -153,6 +159,7 @@ impl Scene {
             Scene::Disc(_) => "disc",
             Scene::Planet(_) => "planet",
             Scene::Formation(_) => "formation",
+            Scene::Sph(_) => "sph",
         }
     }
 
@@ -163,6 +170,7 @@ impl Scene {
             Scene::Disc(s) => s.t_end,
             Scene::Planet(s) => s.t_end,
             Scene::Formation(s) => s.t_end(),
+            Scene::Sph(s) => s.duration_h * 3600.0 / crate::units::YEAR_S,
         }
     }
 
@@ -173,6 +181,7 @@ impl Scene {
             Scene::Disc(s) => SceneRun::Disc(s.start()),
             Scene::Planet(s) => SceneRun::Planet(s.start()),
             Scene::Formation(s) => SceneRun::Formation(s.start()),
+            Scene::Sph(s) => SceneRun::Sph(s.start()),
         }
     }
 }
@@ -186,6 +195,33 @@ impl SceneRun {
             SceneRun::Disc(r) => r.advance(max_steps),
             SceneRun::Planet(r) => r.advance(max_steps),
             SceneRun::Formation(r) => r.advance(max_steps),
+            SceneRun::Sph(r) => r.advance(max_steps),
+        }
+    }
+
+    /// The collision a formation run is parked on until its SPH outcome arrives.
+    pub fn pending_impact(&self) -> Option<&crate::impact::ImpactRequest> {
+        match self {
+            SceneRun::Formation(r) => r.pending_impact(),
+            _ => None,
+        }
+    }
+
+    /// Every SPH request the run has made so far (record and resolve mode).
+    pub fn impact_requests(&self) -> &[crate::impact::ImpactRequest] {
+        match self {
+            SceneRun::Formation(r) => r.impact_requests(),
+            _ => &[],
+        }
+    }
+
+    /// Settles the parked collision (see [`SceneRun::pending_impact`]).
+    pub fn resolve_impact(&mut self, r: crate::impact::Resolution) -> Result<(), RunError> {
+        match self {
+            SceneRun::Formation(f) => f.resolve_impact(r),
+            _ => Err(RunError::Numerical(
+                "only a formation run parks on an SPH impact".into(),
+            )),
         }
     }
 
@@ -196,6 +232,7 @@ impl SceneRun {
             SceneRun::Disc(r) => r.result(),
             SceneRun::Planet(r) => r.result(),
             SceneRun::Formation(r) => r.result(),
+            SceneRun::Sph(r) => r.result(),
         }
     }
 }

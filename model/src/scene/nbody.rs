@@ -5,6 +5,7 @@
 
 use super::{from_table, Progress, RunError, SceneError};
 use crate::collision::{self, CollisionModel, EnvelopeOutcome, Regime, Resolver, Units};
+use crate::impact::{ImpactRequest, SphNote, SphPolicy};
 use crate::nbody::bs::{self, Bs};
 use crate::nbody::elements::{self, Elements};
 use crate::nbody::hybrid::Hybrid;
@@ -506,6 +507,9 @@ impl NbodyScene {
             collision_model: s.collision_model,
             envelopes,
             collide_seconds: 0.0,
+            sph: None,
+            pending: None,
+            impacts: Vec::new(),
         }
     }
 }
@@ -538,22 +542,51 @@ pub struct EventRecord {
     /// γ = m_impactor/m_target ≤ 1 (collisions of massive bodies only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gamma: Option<f64>,
+    /// What the SPH policy did with the collision (policy on only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sph: Option<SphNote>,
 }
 
 /// What one resolved collision left: remnant masses (M_sun, largest first) and debris (M_sun).
-struct Collided {
-    regime: Regime,
-    masses: Vec<f64>,
-    debris: f64,
-    envelope: Option<EnvelopeOutcome>,
+pub(crate) struct Collided {
+    pub(crate) regime: Regime,
+    pub(crate) masses: Vec<f64>,
+    pub(crate) debris: f64,
+    pub(crate) envelope: Option<EnvelopeOutcome>,
     /// (v_imp/v_esc, angle in degrees, γ) at contact.
-    impact: Option<(f64, f64, f64)>,
+    pub(crate) impact: Option<(f64, f64, f64)>,
+}
+
+impl Collided {
+    /// Writes the outcome into the event's record.
+    pub(crate) fn fill(self, record: &mut EventRecord) {
+        record.regime = Some(self.regime);
+        record.remnant_masses = Some(self.masses);
+        record.debris_mass = Some(self.debris);
+        record.envelope = self.envelope;
+        if let Some((v, angle, gamma)) = self.impact {
+            record.v_ratio = Some(v);
+            record.angle = Some(angle);
+            record.gamma = Some(gamma);
+        }
+    }
+}
+
+/// A collision parked until its SPH outcome arrives (resolve mode): the pair's body indices
+/// (unchanged while parked) and the event's record so far.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Pending {
+    pub i: usize,
+    pub j: usize,
+    pub record: EventRecord,
+    /// Key of the request in [`NbodyRun::impacts`].
+    pub key: u64,
 }
 
 /// (v_imp/v_esc, impact angle in degrees, γ = m_imp/m_tar) of two massive bodies at contact,
 /// from the two-body corrected impact geometry (collision spec §1.2); None for a massless body
 /// or a pair whose orbit never reaches contact.
-fn impact_of(a: &Body, b: &Body) -> Option<(f64, f64, f64)> {
+pub(crate) fn impact_of(a: &Body, b: &Body) -> Option<(f64, f64, f64)> {
     if a.mass <= 0.0 || b.mass <= 0.0 {
         return None;
     }
@@ -581,6 +614,15 @@ pub struct NbodyRun {
     /// and checkpoints stay deterministic).
     #[serde(skip)]
     pub collide_seconds: f64,
+    /// SPH hand-off policy; None: the collision model settles every collision.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sph: Option<SphPolicy>,
+    /// The collision parked for its SPH outcome (resolve mode); nothing advances meanwhile.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pending: Option<Pending>,
+    /// Every SPH request made so far, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub impacts: Vec<ImpactRequest>,
 }
 
 impl NbodyRun {
@@ -588,6 +630,13 @@ impl NbodyRun {
     pub fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
         let mut budget = max_steps;
         loop {
+            if self.pending.is_some() {
+                return Ok(Progress {
+                    t: self.sim.t,
+                    t_end: self.t_end,
+                    done: false,
+                });
+            }
             let before = self.sim.steps;
             let stop = self.sim.advance(self.t_end, budget);
             budget -= (self.sim.steps - before).min(budget);
@@ -634,21 +683,18 @@ impl NbodyRun {
                         v_ratio: None,
                         angle: None,
                         gamma: None,
+                        sph: None,
                     };
                     match ev.kind {
                         EventKind::Collision => {
                             let start = std::time::Instant::now();
-                            let out = self.collide(ev.bodies[0], ev.bodies[1])?;
-                            self.collide_seconds += start.elapsed().as_secs_f64();
-                            record.regime = Some(out.regime);
-                            record.remnant_masses = Some(out.masses);
-                            record.debris_mass = Some(out.debris);
-                            record.envelope = out.envelope;
-                            if let Some((v, angle, gamma)) = out.impact {
-                                record.v_ratio = Some(v);
-                                record.angle = Some(angle);
-                                record.gamma = Some(gamma);
+                            let (i, j) = (ev.bodies[0], ev.bodies[1]);
+                            if self.hand_off(i, j, &mut record)? {
+                                self.collide_seconds += start.elapsed().as_secs_f64();
+                                continue;
                             }
+                            self.collide(i, j)?.fill(&mut record);
+                            self.collide_seconds += start.elapsed().as_secs_f64();
                         }
                         EventKind::Ejection | EventKind::Star => {
                             self.sim.remove(ev.bodies[0]);
@@ -672,7 +718,7 @@ impl NbodyRun {
     /// bodies and the `merge` model use perfect merging, which keeps both envelopes. After a
     /// scaling-law outcome (envelopes ≤ 1 %, D8) the envelopes count as remnant mass and no
     /// remnant carries one; after the envelope model the largest remnant keeps what it says.
-    fn collide(&mut self, i: usize, j: usize) -> Result<Collided, RunError> {
+    pub(crate) fn collide(&mut self, i: usize, j: usize) -> Result<Collided, RunError> {
         let names = [
             self.sim.bodies[i].name.clone(),
             self.sim.bodies[j].name.clone(),

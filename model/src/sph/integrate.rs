@@ -54,7 +54,7 @@ pub struct Previous {
 }
 
 /// The full, restartable simulation state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct SimState {
     /// Time (T).
     pub t: f64,

@@ -1,7 +1,8 @@
 //! Body setup (sph.md §6.1–6.2), SI units: a 1-D hydrostatic profile of a
 //! differentiated body (iron core + silicate mantle, each layer at constant
 //! specific energy u = c_p T), equal-mass particles on a radially mapped
-//! lattice, and damped relaxation.
+//! lattice, and damped relaxation. A body with a gas envelope gets a third, outer layer of
+//! ideal H/He gas on an adiabat (μ = [`ENVELOPE_MU`], γ = [`ENVELOPE_GAMMA`]).
 //!
 //! The profile is found by shooting on the hydrostatic ODE in the mass
 //! coordinate s = (m/M)^{1/3} (dr/dm = 1/(4πr²ρ), dp/dm = −Gm/(4πr⁴)) with
@@ -10,12 +11,12 @@
 //! converges to; the mass coordinate puts the core–mantle boundary on a grid
 //! point, so the surface pressure is a continuous function of p_c.
 
-use super::eos::{Eos, MaterialSpec, Tillotson, TillotsonMaterial, TILLOTSON_CP};
+use super::eos::{Eos, IdealGas, MaterialSpec, Tillotson, TillotsonMaterial, TILLOTSON_CP};
 use super::hydro::{Gravity, HydroConfig, StepLimits};
 use super::integrate::{Integrator, Sim, SimConfig};
 use super::vec3::*;
 use super::{Particles, SphError};
-use crate::units::G_SI;
+use crate::units::{G_SI, K_B_CGS, M_H_CGS};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -39,6 +40,32 @@ pub struct BodySpec {
     /// How the layers' specific internal energy follows from T.
     #[serde(default)]
     pub thermal: ThermalModel,
+    /// Gas envelope on top of the mantle; None: a bare rocky body.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub envelope: Option<GasEnvelope>,
+}
+
+/// Mean molecular weight of the envelope gas: a solar H₂/He mixture (X = 0.70, Y = 0.28,
+/// Z = 0.02), μ = 1/(X/2 + Y/4 + Z/μ_Z) ≈ 2.35, the value planet-formation envelope models use.
+pub const ENVELOPE_MU: f64 = 2.35;
+/// Adiabatic index of the envelope gas: molecular H₂ with rotation excited (c_v = 5/2 k) and
+/// monatomic He (3/2 k) at the mixture's number fractions (5:1), γ = 1 + k/c̄_v = 1.43.
+pub const ENVELOPE_GAMMA: f64 = 1.43;
+
+/// An ideal-gas envelope layer (mass fraction and temperature at its base).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GasEnvelope {
+    /// Envelope mass over the body's total mass (0 < f < 0.5).
+    pub fraction: f64,
+    /// Temperature at the envelope's base (K); the layer above follows the adiabat.
+    pub t_base: f64,
+}
+
+/// The envelope gas's equation of state (SWIFT id 0).
+pub fn envelope_gas() -> MaterialSpec {
+    MaterialSpec::IdealGas {
+        gamma: ENVELOPE_GAMMA,
+    }
 }
 
 /// Specific internal energy of the profile's layers.
@@ -74,6 +101,29 @@ impl BodySpec {
         for (f, t) in [("t_core", self.t_core), ("t_mantle", self.t_mantle)] {
             if !(0.0..1e5).contains(&t) {
                 return Err(SphError::invalid(f, t, "0 <= T < 1e5 K"));
+            }
+        }
+        if let Some(env) = &self.envelope {
+            if !(env.fraction > 0.0 && env.fraction < 0.5) {
+                return Err(SphError::invalid(
+                    "envelope.fraction",
+                    env.fraction,
+                    "0 < fraction < 0.5",
+                ));
+            }
+            if !(env.t_base > 0.0 && env.t_base < 1e5) {
+                return Err(SphError::invalid(
+                    "envelope.t_base",
+                    env.t_base,
+                    "0 < T < 1e5 K",
+                ));
+            }
+            if self.core_fraction + env.fraction >= 0.95 {
+                return Err(SphError::invalid(
+                    "envelope.fraction",
+                    env.fraction,
+                    "core_fraction + fraction < 0.95 (a mantle must remain)",
+                ));
             }
         }
         if !(50..=10_000_000).contains(&self.n_particles) {
@@ -161,70 +211,118 @@ impl ColdCurve {
 }
 
 /// One layer of the profile: its EOS and u(ρ).
-struct Layer {
-    e: Tillotson,
-    u_thermal: f64,
-    cold: Option<ColdCurve>,
+enum Layer {
+    /// Tillotson solid: u = c_p T (+ the cold curve).
+    Solid {
+        e: Tillotson,
+        u_thermal: f64,
+        cold: Option<ColdCurve>,
+    },
+    /// Ideal gas on the adiabat p ∝ ρ^γ through T = `t_base` at the layer's base pressure.
+    Gas { gamma: f64, t_base: f64 },
 }
 
 impl Layer {
     fn new(m: TillotsonMaterial, t: f64, thermal: ThermalModel) -> Layer {
         let e = Tillotson::new(m);
         let cold = (thermal == ThermalModel::ColdCurve).then(|| ColdCurve::new(&e));
-        Layer {
+        Layer::Solid {
             e,
             u_thermal: TILLOTSON_CP * t,
             cold,
         }
     }
 
-    fn u(&self, rho: f64) -> f64 {
-        self.u_thermal + self.cold.as_ref().map_or(0.0, |c| c.eval(rho))
+    fn swift_id(&self) -> u32 {
+        match self {
+            Layer::Solid { e, .. } => e.swift_id(),
+            Layer::Gas { .. } => envelope_gas_id(),
+        }
     }
 
-    /// ρ with p(ρ, u(ρ)) = p; p is increasing in ρ on the compressed branch.
-    /// `<=` keeps ρ(p) continuous at p = 0, where clamped pressures are flat.
-    fn rho(&self, p: f64) -> f64 {
-        let pr = |rho: f64| self.e.state(rho, self.u(rho)).p;
-        let mut lo = 0.5 * self.e.par.rho0;
-        let mut hi = 4.0 * self.e.par.rho0;
-        while pr(hi) < p {
-            hi *= 2.0;
+    /// Specific internal energy at density ρ and pressure p (J kg⁻¹).
+    fn u(&self, rho: f64, p: f64) -> f64 {
+        match self {
+            Layer::Solid {
+                u_thermal, cold, ..
+            } => u_thermal + cold.as_ref().map_or(0.0, |c| c.eval(rho)),
+            Layer::Gas { gamma, .. } => p.max(0.0) / ((gamma - 1.0) * rho),
         }
-        for _ in 0..80 {
-            let mid = 0.5 * (lo + hi);
-            if pr(mid) <= p {
-                lo = mid;
-            } else {
-                hi = mid;
+    }
+
+    /// ρ with p(ρ, u(ρ)) = p; `p_base` is the pressure at the layer's base (gas only).
+    /// Solids: p is increasing in ρ on the compressed branch; `<=` keeps ρ(p) continuous at
+    /// p = 0, where clamped pressures are flat. Gas: ρ = ρ_b (p/p_b)^{1/γ} with
+    /// ρ_b = p_b μ m_u/(k_B T_b), floored at 1e-12 of p_b so the surface is a smooth function of
+    /// the central pressure.
+    fn rho(&self, p: f64, p_base: f64) -> f64 {
+        match self {
+            Layer::Solid { e, .. } => {
+                let pr = |rho: f64| e.state(rho, self.u(rho, p)).p;
+                let mut lo = 0.5 * e.par.rho0;
+                let mut hi = 4.0 * e.par.rho0;
+                while pr(hi) < p {
+                    hi *= 2.0;
+                }
+                for _ in 0..80 {
+                    let mid = 0.5 * (lo + hi);
+                    if pr(mid) <= p {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                0.5 * (lo + hi)
+            }
+            Layer::Gas { gamma, t_base } => {
+                // SI: p_b μ m_u/(k_B T) with m_u in kg and k_B in J K⁻¹.
+                let rho_b = p_base * ENVELOPE_MU * (M_H_CGS * 1e-3) / (K_B_CGS * 1e-7 * t_base);
+                rho_b * libm::pow((p / p_base).max(1e-12), 1.0 / gamma)
             }
         }
-        0.5 * (lo + hi)
     }
+}
+
+fn envelope_gas_id() -> u32 {
+    IdealGas {
+        gamma: ENVELOPE_GAMMA,
+    }
+    .swift_id()
 }
 
 /// Shells per body in the mass coordinate s = (m/M)^{1/3}.
 const PROFILE_SHELLS: usize = 2000;
 
 /// Integrate outward in s = (m/M)^{1/3} from central pressure `pc`: RK4 on
-/// dr/ds = 3Ms²/(4πr²ρ), dp/ds = −3GM²s⁵/(4πr⁴), with the core–mantle
-/// boundary on a grid point (s_c = f_core^{1/3}) so no step straddles the
-/// density jump. Returns the pressure at s = 1 (the surface when it is 0;
-/// negative when `pc` is too low) and the profile if `keep`.
-fn shoot(spec: &BodySpec, layers: &[Layer; 2], pc: f64, keep: bool) -> (f64, Option<Profile>) {
+/// dr/ds = 3Ms²/(4πr²ρ), dp/ds = −3GM²s⁵/(4πr⁴), with the core–mantle (and
+/// mantle–envelope) boundary on a grid point (s_c = f_core^{1/3}) so no step
+/// straddles a density jump. Returns the pressure at s = 1 (the surface when it
+/// is 0; negative when `pc` is too low) and the profile if `keep`.
+fn shoot(spec: &BodySpec, layers: &[Layer], pc: f64, keep: bool) -> (f64, Option<Profile>) {
     let mm = spec.mass;
     let s_core = libm::cbrt(spec.core_fraction);
+    let f_env = spec.envelope.map_or(0.0, |e| e.fraction);
+    let s_env = libm::cbrt(1.0 - f_env);
+    // Each layer gets at least 200 shells, however thin it is in s.
+    let k_env = if f_env > 0.0 {
+        ((PROFILE_SHELLS as f64 * (1.0 - s_env)).round() as usize).max(200)
+    } else {
+        0
+    };
     let k_core = if spec.core_fraction > 0.0 {
         ((PROFILE_SHELLS as f64 * s_core).round() as usize).clamp(200, PROFILE_SHELLS - 200)
     } else {
         0
     };
-    let segments = [
+    let mut segments = vec![
         (&layers[0], 0.0, s_core, k_core),
-        (&layers[1], s_core, 1.0, PROFILE_SHELLS - k_core),
+        (&layers[1], s_core, s_env, PROFILE_SHELLS - k_core),
     ];
-    let rhs = |l: &Layer, s: f64, r: f64, p: f64| -> (f64, f64) {
-        let rho = l.rho(p.max(0.0));
+    if let Some(gas) = layers.get(2) {
+        segments.push((gas, s_env, 1.0, k_env));
+    }
+    let rhs = |l: &Layer, pb: f64, s: f64, r: f64, p: f64| -> (f64, f64) {
+        let rho = l.rho(p.max(0.0), pb);
         let dr = 3.0 * mm * s * s / (4.0 * PI * r * r * rho);
         let dp = -3.0 * G_SI * mm * mm * s.powi(5) / (4.0 * PI * r.powi(4));
         (dr, dp)
@@ -239,49 +337,51 @@ fn shoot(spec: &BodySpec, layers: &[Layer; 2], pc: f64, keep: bool) -> (f64, Opt
         radius: 0.0,
         r_core: 0.0,
     };
-    let push = |prof: &mut Profile, l: &Layer, s: f64, r: f64, p: f64| {
+    let push = |prof: &mut Profile, l: &Layer, pb: f64, s: f64, r: f64, p: f64| {
         if keep {
-            let rho = l.rho(p.max(0.0));
+            let rho = l.rho(p.max(0.0), pb);
             prof.r.push(r);
             prof.m.push(mm * s * s * s);
             prof.rho.push(rho);
             prof.p.push(p);
-            prof.u.push(l.u(rho));
-            prof.mat.push(l.e.swift_id());
+            prof.u.push(l.u(rho, p));
+            prof.mat.push(l.swift_id());
         }
     };
     let (mut r, mut p) = (0.0f64, pc);
     let mut first = true;
-    for (l, s0, s1, k) in segments {
+    for (n_seg, (l, s0, s1, k)) in segments.into_iter().enumerate() {
         if k == 0 {
             continue;
         }
+        // The gas adiabat is anchored at the pressure where its layer begins.
+        let pb = p.max(f64::MIN_POSITIVE);
         let ds = (s1 - s0) / k as f64;
         for j in 0..k {
             let s = s0 + j as f64 * ds;
             if first {
                 // Centre: ρ ≈ ρ_c on the first shell, r = s (3M/4πρ_c)^{1/3},
                 // p = p_c − (2π/3) G ρ_c² r² (the regular series at r = 0).
-                push(&mut prof, l, 0.0, 0.0, pc);
-                let rho_c = l.rho(pc);
+                push(&mut prof, l, pb, 0.0, 0.0, pc);
+                let rho_c = l.rho(pc, pb);
                 r = ds * libm::cbrt(3.0 * mm / (4.0 * PI * rho_c));
                 p = pc - 2.0 * PI / 3.0 * G_SI * rho_c * rho_c * r * r;
                 first = false;
-                push(&mut prof, l, ds, r, p);
+                push(&mut prof, l, pb, ds, r, p);
                 continue;
             }
-            let (k1r, k1p) = rhs(l, s, r, p);
-            let (k2r, k2p) = rhs(l, s + 0.5 * ds, r + 0.5 * ds * k1r, p + 0.5 * ds * k1p);
-            let (k3r, k3p) = rhs(l, s + 0.5 * ds, r + 0.5 * ds * k2r, p + 0.5 * ds * k2p);
-            let (k4r, k4p) = rhs(l, s + ds, r + ds * k3r, p + ds * k3p);
+            let (k1r, k1p) = rhs(l, pb, s, r, p);
+            let (k2r, k2p) = rhs(l, pb, s + 0.5 * ds, r + 0.5 * ds * k1r, p + 0.5 * ds * k1p);
+            let (k3r, k3p) = rhs(l, pb, s + 0.5 * ds, r + 0.5 * ds * k2r, p + 0.5 * ds * k2p);
+            let (k4r, k4p) = rhs(l, pb, s + ds, r + ds * k3r, p + ds * k3p);
             r += ds / 6.0 * (k1r + 2.0 * k2r + 2.0 * k3r + k4r);
             p += ds / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
             if !(r.is_finite() && p.is_finite()) {
                 return (f64::NEG_INFINITY, None);
             }
-            push(&mut prof, l, s + ds, r, p);
+            push(&mut prof, l, pb, s + ds, r, p);
         }
-        if s1 < 1.0 {
+        if n_seg == 0 && s1 < 1.0 {
             prof.r_core = r;
         }
     }
@@ -294,10 +394,16 @@ fn shoot(spec: &BodySpec, layers: &[Layer; 2], pc: f64, keep: bool) -> (f64, Opt
 /// (the mass is exact by construction of the mass coordinate).
 pub fn hydrostatic_profile(spec: &BodySpec) -> Result<Profile, SphError> {
     spec.validate()?;
-    let layers = [
+    let mut layers = vec![
         Layer::new(spec.core, spec.t_core, spec.thermal),
         Layer::new(spec.mantle, spec.t_mantle, spec.thermal),
     ];
+    if let Some(env) = spec.envelope {
+        layers.push(Layer::Gas {
+            gamma: ENVELOPE_GAMMA,
+            t_base: env.t_base,
+        });
+    }
     // Bracket the central pressure in log space.
     let (mut lo, mut hi) = (1e3f64, 1e14f64);
     if shoot(spec, &layers, hi, false).0 < 0.0 {
@@ -381,10 +487,13 @@ pub fn place_particles(spec: &BodySpec, prof: &Profile, eta: f64, id0: u64) -> P
         let pos = if ru > 0.0 { scale(x, r / ru) } else { x };
         let rho = interp(&prof.r, &prof.rho, r);
         let u = interp(&prof.r, &prof.u, r);
+        let f_env = spec.envelope.map_or(0.0, |e| e.fraction);
         let mat = if mfrac < spec.core_fraction {
             spec.core.swift_id()
-        } else {
+        } else if mfrac < 1.0 - f_env {
             spec.mantle.swift_id()
+        } else {
+            envelope_gas_id()
         };
         p.push(
             pos,
@@ -446,9 +555,15 @@ pub fn mean_h(p: &Particles) -> f64 {
     p.h.iter().sum::<f64>() / p.len() as f64
 }
 
-/// 99th percentile of |v| (m s⁻¹).
+/// 99th percentile of |v| over the condensed (non-gas) particles (m s⁻¹): a tenuous
+/// envelope's outer edge keeps sloshing at a few per cent of v_esc long after the planet
+/// beneath it has settled, and it is not what the relaxation has to bring to rest.
 pub fn v_p99(p: &Particles) -> f64 {
-    let mut v: Vec<f64> = p.vel.iter().map(|&v| norm(v)).collect();
+    let gas = envelope_gas_id();
+    let mut v: Vec<f64> = (0..p.len())
+        .filter(|&i| p.mat[i] != gas)
+        .map(|i| norm(p.vel[i]))
+        .collect();
     v.sort_by(f64::total_cmp);
     v[(v.len() * 99 / 100).min(v.len() - 1)]
 }
@@ -456,7 +571,8 @@ pub fn v_p99(p: &Particles) -> f64 {
 /// Build, place and relax a body: damped SPH with the energy equation off
 /// (sph.md §6.2, eq. 6.78) with t_fric = the free-fall time 1/√(Gρ̄), until the
 /// 99th-percentile speed falls below 1 % of v_esc after at least 3 t_fric,
-/// then damping off for one more t_fric to confirm. Returns an error if that
+/// then damping off for one more t_fric to confirm (envelope gas excluded from the
+/// percentile, see [`v_p99`]). Returns an error if that
 /// is not reached within 30 t_fric.
 pub fn build_body(spec: &BodySpec) -> Result<Relaxed, SphError> {
     let prof = hydrostatic_profile(spec)?;
@@ -467,6 +583,9 @@ pub fn build_body(spec: &BodySpec) -> Result<Relaxed, SphError> {
     let t_ff = 1.0 / libm::sqrt(G_SI * rho_mean);
     let soft = mean_h(&particles);
     let mut cfg = planet_config(&[spec.core, spec.mantle], soft);
+    if spec.envelope.is_some() {
+        cfg.materials.push(envelope_gas());
+    }
     cfg.hydro.energy_equation = false;
     cfg.hydro.t_fric = Some(t_ff);
     cfg.dt_max = 0.05 * t_ff;
@@ -545,7 +664,74 @@ mod tests {
             t_mantle: 1500.0,
             n_particles: n,
             thermal: ThermalModel::ConstantU,
+            envelope: None,
         }
+    }
+
+    /// A 0.5 M⊕ body with a 5 % H/He envelope: the gas layer holds exactly that mass, is
+    /// hydrostatic, follows p = (γ − 1)ρu, starts at T = t_base and is continuous in pressure
+    /// with the mantle; the particles carry the gas id in proportion, and the body relaxes.
+    #[test]
+    fn envelope_layer_is_an_ideal_gas_adiabat_on_the_mantle() {
+        let spec = BodySpec {
+            mass: 0.5 * M_EARTH_KG,
+            envelope: Some(GasEnvelope {
+                fraction: 0.05,
+                t_base: 2000.0,
+            }),
+            ..earth(1000)
+        };
+        let prof = hydrostatic_profile(&spec).unwrap();
+        let gas = envelope_gas_id();
+        let k0 = prof.mat.iter().position(|&m| m == gas).unwrap();
+        let m_env = spec.mass - prof.m[k0 - 1];
+        assert!(
+            (m_env / spec.mass - 0.05).abs() < 1e-9,
+            "envelope mass {m_env}"
+        );
+        // The adiabat starts at the mantle's top pressure p_b with T = t_base there, and
+        // p/ρ^γ stays that of the base through the layer.
+        let t =
+            |k: usize| prof.p[k] * ENVELOPE_MU * M_H_CGS * 1e-3 / (K_B_CGS * 1e-7 * prof.rho[k]);
+        let p_b = prof.p[k0 - 1];
+        let rho_b = p_b * ENVELOPE_MU * M_H_CGS * 1e-3 / (K_B_CGS * 1e-7 * 2000.0);
+        let k_ad = p_b / libm::pow(rho_b, ENVELOPE_GAMMA);
+        for k in k0..prof.r.len() - 1 {
+            let ad = prof.p[k] / libm::pow(prof.rho[k], ENVELOPE_GAMMA);
+            assert!((ad / k_ad - 1.0).abs() < 1e-9, "shell {k}: off the adiabat");
+        }
+        assert!(
+            (t(k0) / 2000.0 - 1.0).abs() < 0.02,
+            "T at the base = {}",
+            t(k0)
+        );
+        let mut worst: f64 = 0.0;
+        for k in k0 + 1..prof.r.len() - 20 {
+            let eos = (ENVELOPE_GAMMA - 1.0) * prof.rho[k] * prof.u[k];
+            assert!((eos / prof.p[k] - 1.0).abs() < 1e-9);
+            let dpdr = (prof.p[k + 1] - prof.p[k - 1]) / (prof.r[k + 1] - prof.r[k - 1]);
+            let g = G_SI * prof.m[k] * prof.rho[k] / (prof.r[k] * prof.r[k]);
+            worst = worst.max((dpdr + g).abs() / g);
+        }
+        assert!(worst < 1e-2, "hydrostatic residual {worst}");
+        // The adiabat cools outward.
+        assert!(t(prof.r.len() - 30) < 0.5 * t(k0));
+        let eta = HydroConfig::default().eta();
+        let p = place_particles(&spec, &prof, eta, 0);
+        let n_gas = p.mat.iter().filter(|&&m| m == gas).count();
+        assert!((n_gas as f64 / p.len() as f64 - 0.05).abs() < 2.0 / p.len() as f64);
+        let body = build_body(&spec).unwrap();
+        assert!(
+            body.v99_over_vesc < 0.05,
+            "v99/v_esc = {}",
+            body.v99_over_vesc
+        );
+        eprintln!(
+            "0.5 M_E + 5 % envelope: R = {:.0} km (mantle top {:.0} km), {n_gas} gas particles, relaxed in {:.1} t_ff",
+            prof.radius / 1e3,
+            prof.r[k0 - 1] / 1e3,
+            body.t_relax / (1.0 / libm::sqrt(G_SI * 3.0 * spec.mass / (4.0 * PI * prof.radius.powi(3))))
+        );
     }
 
     #[test]
@@ -683,6 +869,7 @@ mod stability {
             t_mantle: 1500.0,
             n_particles: n,
             thermal: ThermalModel::ConstantU,
+            envelope: None,
         };
         let t0 = std::time::Instant::now();
         let body = build_body(&spec).unwrap();

@@ -580,6 +580,7 @@ pub fn small_impact(n_tar: usize, n_imp: usize, gravity: Gravity) -> (Sim, usize
         t_mantle: 1500.0,
         n_particles: n,
         thermal: super::setup::ThermalModel::ConstantU,
+        envelope: None,
     };
     let (bt, bi) = (
         body(0.1 * M_EARTH_KG, n_tar),

@@ -22,6 +22,7 @@ pub mod tracks;
 
 use crate::collision::CollisionModel;
 use crate::disc::{Disc, DiscParams, Forcing, Taken};
+use crate::impact::{ImpactRequest, Resolution, SphNote, SphPolicy};
 use crate::migration;
 use crate::nbody::elements::{self, Elements};
 use crate::nbody::kepler;
@@ -85,6 +86,9 @@ pub struct NbodyConfig {
     pub collision_model: CollisionModel,
     /// Ejection distance, AU.
     pub r_eject: f64,
+    /// SPH hand-off policy (None or mode off: the collision model settles every collision).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sph: Option<SphPolicy>,
 }
 
 /// Everything one formation run needs (a formation scene, validated).
@@ -196,6 +200,9 @@ pub struct CollisionRecord {
     pub angle: Option<f64>,
     /// γ = m_impactor/m_target, in (0, 1].
     pub gamma: Option<f64>,
+    /// What the SPH policy did with it (policy on only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sph: Option<SphNote>,
 }
 
 /// What the run skipped, and how often (counts of formation steps unless stated).
@@ -383,6 +390,9 @@ impl SystemRun {
                 collision_model: config.nbody.collision_model,
                 envelopes: Default::default(),
                 collide_seconds: 0.0,
+                sph: config.nbody.sph.clone(),
+                pending: None,
+                impacts: Vec::new(),
             },
             config,
             t: 0.0,
@@ -502,7 +512,8 @@ impl SystemRun {
         let start = Instant::now();
         let parts = self.timing.total();
         let mut budget = max_steps.max(1);
-        while self.stop.is_none() && budget > 0 {
+        // A collision parked for SPH stops all work until it is resolved.
+        while self.stop.is_none() && budget > 0 && self.nbody.pending.is_none() {
             match self.state {
                 StepState::Idle => {
                     let (t_end, reason) = self.end();
@@ -686,7 +697,7 @@ impl SystemRun {
             self.handle_events();
             self.timing.collisions += collide + start.elapsed().as_secs_f64();
             let used = (self.nbody.sim.steps - before).max(1);
-            if !p.done {
+            if !p.done || self.nbody.pending.is_some() {
                 return Ok(used);
             }
             used
@@ -801,6 +812,7 @@ impl SystemRun {
                         v_ratio: ev.v_ratio,
                         angle: ev.angle,
                         gamma: ev.gamma,
+                        sph: ev.sph,
                     });
                 }
             }
@@ -872,6 +884,25 @@ impl SystemRun {
                 }
             }
         }
+    }
+
+    /// The collision parked for its SPH outcome (resolve mode), if any.
+    pub fn pending_impact(&self) -> Option<&ImpactRequest> {
+        self.nbody.pending_impact()
+    }
+
+    /// Every SPH request made so far (record and resolve).
+    pub fn impact_requests(&self) -> &[ImpactRequest] {
+        &self.nbody.impacts
+    }
+
+    /// Settles the parked collision and maps it onto the planets; the run then goes on.
+    pub fn resolve_impact(&mut self, resolution: Resolution) -> Result<(), RunError> {
+        let start = Instant::now();
+        self.nbody.resolve_pending(resolution)?;
+        self.handle_events();
+        self.timing.collisions += start.elapsed().as_secs_f64();
+        Ok(())
     }
 
     /// The deterministic result object.
