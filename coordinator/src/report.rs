@@ -1,6 +1,8 @@
 //! `popsynth report --db URL --population NAME --out DIR [--json]`: plots, CSV tables and a
 //! summary of one population's formation results (`systems`, `planets` and `collisions`,
-//! schema v3; units as in `migrations/*/0003_formation.sql`: M⊕, AU, degrees, years).
+//! schema v3; units as in `migrations/*/0003_formation.sql`: M⊕, AU, degrees, years) and of
+//! its SPH impacts (`impacts`, schema v4): SPH against collision-model largest remnants and
+//! regime agreement.
 //!
 //! Everything is read before anything is written, so an unknown population or an unreachable
 //! database leaves `DIR` untouched.
@@ -174,6 +176,35 @@ const COLLISION_COLUMNS: &[(&str, Kind)] = &[
     ("c.debris", Kind::Real),
     ("c.envelope_lost", Kind::Real),
     ("c.model", Kind::Text),
+    ("c.sph_decision", Kind::Text),
+    ("c.sph_reason", Kind::Text),
+];
+
+/// `impacts` columns of the report (schema v4): the SPH job beside the collision model.
+const IMPACT_COLUMNS: &[(&str, Kind)] = &[
+    ("s.idx AS system_idx", Kind::Int),
+    ("i.collision_key", Kind::Int),
+    ("i.job_id", Kind::Int),
+    ("i.mode", Kind::Text),
+    ("i.status", Kind::Text),
+    ("i.t", Kind::Real),
+    ("i.m_target", Kind::Real),
+    ("i.m_impactor", Kind::Real),
+    ("i.gamma", Kind::Real),
+    ("i.v_ratio", Kind::Real),
+    ("i.angle", Kind::Real),
+    ("i.particles", Kind::Int),
+    ("i.pred_regime", Kind::Text),
+    ("i.pred_m_largest", Kind::Real),
+    ("i.pred_m_second", Kind::Real),
+    ("i.regime", Kind::Text),
+    ("i.m_largest", Kind::Real),
+    ("i.m_second", Kind::Real),
+    ("i.disc_mass", Kind::Real),
+    ("i.escaping_mass", Kind::Real),
+    ("i.applied", Kind::Text),
+    ("i.wall_seconds", Kind::Real),
+    ("i.updates_per_second", Kind::Real),
 ];
 
 /// Output name of a select-list entry: `s.idx AS system_idx` → `system_idx`, `p.a` → `a`.
@@ -237,6 +268,8 @@ pub struct Data {
     pub planets: Table,
     /// Every collision, by system and `idx`.
     pub collisions: Table,
+    /// Every SPH job's impact, by system and collision (empty before schema v4).
+    pub impacts: Table,
 }
 
 /// Read `population`'s systems, planets and collisions. Errors name the population (listing
@@ -285,11 +318,30 @@ pub async fn load(store: &Store, population: &str) -> Result<Data> {
         pid,
     )
     .await?;
+    let impacts = if store.check_version().await? >= 4 {
+        select(
+            store,
+            IMPACT_COLUMNS,
+            "FROM impacts i JOIN systems s ON s.id = i.system_id \
+             WHERE i.population_id = $1 ORDER BY s.idx, i.collision_key",
+            pid,
+        )
+        .await?
+    } else {
+        Table {
+            columns: IMPACT_COLUMNS
+                .iter()
+                .map(|(e, _)| out_name(e).to_string())
+                .collect(),
+            rows: Vec::new(),
+        }
+    };
     Ok(Data {
         population: population.to_string(),
         systems,
         planets,
         collisions,
+        impacts,
     })
 }
 
@@ -313,6 +365,12 @@ pub struct Summary {
     pub collisions: u64,
     /// Compute time summed over systems, s.
     pub wall_seconds: f64,
+    /// SPH jobs by status (queued, done, failed, cancelled).
+    pub impacts: BTreeMap<String, u64>,
+    /// Done SPH jobs whose regime class is the collision model's.
+    pub impacts_agree: u64,
+    /// Done SPH jobs by "collision-model regime → SPH regime".
+    pub impact_pairs: BTreeMap<String, u64>,
 }
 
 /// Class of a planet of `m` M⊕.
@@ -358,7 +416,20 @@ pub fn summarise(d: &Data) -> Summary {
     }
     let survivors = fate.iter().filter(|f| f.as_str() == "survived").count() as u64;
     let regimes = count(d.collisions.texts("regime").iter().map(String::as_str));
+    let (st, pred, sph) = (
+        d.impacts.texts("status"),
+        d.impacts.texts("pred_regime"),
+        d.impacts.texts("regime"),
+    );
+    let done: Vec<usize> = (0..st.len()).filter(|&i| st[i] == "done").collect();
+    let pairs: Vec<String> = done
+        .iter()
+        .map(|&i| format!("{} → {}", pred[i], sph[i]))
+        .collect();
     Summary {
+        impacts: count(st.iter().map(String::as_str)),
+        impacts_agree: done.iter().filter(|&&i| pred[i] == sph[i]).count() as u64,
+        impact_pairs: count(pairs.iter().map(String::as_str)),
         population: d.population.clone(),
         systems,
         t_max,
@@ -411,6 +482,10 @@ impl Summary {
             "collisions": self.collisions,
             "regimes": self.regimes,
             "wall_seconds": self.wall_seconds,
+            "impacts": self.impacts,
+            "impacts_done": self.impact_pairs.values().sum::<u64>(),
+            "impacts_regimes_agree": self.impacts_agree,
+            "impact_regime_pairs": self.impact_pairs,
             "files": files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         })
     }
@@ -434,7 +509,8 @@ impl Summary {
              surviving planets {}: giants (> 100 M⊕) {}, 10–100 M⊕ {}, super-Earths (1–10 M⊕) {}, \
              up to 1 M⊕ {}\n\
              bodies by fate: {}\n\
-             collisions {}: {}",
+             collisions {}: {}\n\
+             SPH impacts: {}; regimes agree with the collision model in {} of {} done ({})",
             self.population,
             list(&self.systems),
             span(self.t_max),
@@ -447,6 +523,10 @@ impl Summary {
             list(&self.fates),
             self.collisions,
             list(&self.regimes),
+            list(&self.impacts),
+            self.impacts_agree,
+            self.impact_pairs.values().sum::<u64>(),
+            list(&self.impact_pairs),
         )
     }
 
@@ -473,6 +553,13 @@ impl Summary {
             push(format!("collisions_{k}"), v.to_string());
         }
         push("wall_seconds".into(), format!("{:?}", self.wall_seconds));
+        for (k, v) in &self.impacts {
+            push(format!("impacts_{k}"), v.to_string());
+        }
+        push(
+            "impacts_regimes_agree".into(),
+            self.impacts_agree.to_string(),
+        );
         rows
     }
 }
@@ -650,6 +737,46 @@ pub fn write(d: &Data, s: &Summary, out: &Path) -> Result<Vec<PathBuf>> {
         })
         .collect();
     plot::write_csv(&p, &header, &rows)?;
+    files.push(p);
+
+    // SPH against the collision model: largest remnants of the done SPH jobs.
+    let (st, v) = (d.impacts.texts("status"), d.impacts.reals("v_ratio"));
+    let (pred, lr) = (
+        d.impacts.reals("pred_m_largest"),
+        d.impacts.reals("m_largest"),
+    );
+    let points: Vec<ColorPoint> = (0..st.len())
+        .filter(|&i| st[i] == "done")
+        .map(|i| ColorPoint {
+            x: pred[i],
+            y: lr[i],
+            c: v[i],
+        })
+        .collect();
+    let p = out.join("impacts_m_largest.png");
+    plot::scatter_plot(
+        &p,
+        &format!(
+            "{}: largest remnant, SPH against the collision model ({} impacts, regimes agree in {})",
+            d.population,
+            points.len(),
+            s.impacts_agree
+        ),
+        "collision model M_lr (M⊕)",
+        "SPH M_lr (M⊕)",
+        (Scale::Log, Scale::Log),
+        &points,
+        "v_imp / v_esc",
+        (1.0, 3.0),
+        &if s.impacts.is_empty() {
+            "no SPH impact: the population's [sph] mode is off or no collision qualified".into()
+        } else {
+            "no SPH job done yet".to_string()
+        },
+    )?;
+    files.push(p);
+    let p = out.join("impacts.csv");
+    d.impacts.write_csv(&p)?;
     files.push(p);
 
     let p = out.join("systems.csv");

@@ -2,6 +2,7 @@
 //! worker uses.
 
 use anyhow::{Context, Result};
+use model::impact::{Resolution, SphOutcome};
 use model::scene::{Scene, SceneRun};
 use std::path::Path;
 use std::time::Instant;
@@ -16,12 +17,33 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
     Scene::from_toml_str(&text).with_context(|| format!("in scene {}", path.display()))
 }
 
-/// Run a scene to its end; returns the final run state and the wall time in s.
+/// Run a scene to its end; returns the final run state and the wall time in s. A formation
+/// run parked on a giant impact (SPH resolve mode) gets its SPH child run here, in process,
+/// as a worker would run the child job; record-mode requests have no table to go to locally
+/// and are not run.
 pub fn run_to_end(scene: &Scene) -> Result<(SceneRun, f64)> {
     let start = Instant::now();
     let mut run = scene.start();
-    while !run.advance(SLICE_STEPS)?.done {}
+    while !run.advance(SLICE_STEPS)?.done {
+        if let Some(req) = run.pending_impact() {
+            let resolution = match sph_child(&req.scene) {
+                Ok(out) => Resolution::Sph(Box::new(out)),
+                Err(e) => Resolution::Fallback(format!("sph run failed: {e}")),
+            };
+            run.resolve_impact(resolution)?;
+        }
+    }
     Ok((run, start.elapsed().as_secs_f64()))
+}
+
+/// The outcome of an SPH impact scene run to its end.
+fn sph_child(scene: &model::scene::sph::SphScene) -> Result<SphOutcome> {
+    let mut child = Scene::Sph(scene.clone()).start();
+    while !child.advance(SLICE_STEPS)?.done {}
+    match &child {
+        SceneRun::Sph(r) => r.outcome().context("the SPH run has no impact stage"),
+        _ => unreachable!("an SPH scene starts an SPH run"),
+    }
 }
 
 /// The result object with the wall-clock field added, as `scene run --json` prints it.

@@ -6,6 +6,7 @@ use crate::collision::Regime;
 use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
 use crate::scene::sph::{ImpactStage, SphScene};
 use crate::sph::analysis::Remnant;
+use crate::sph::orbit::ImpactStart;
 use crate::sph::setup::envelope_gas;
 use crate::units::{AU_M, AU_PER_YR_M_S, G_SI, M_EARTH_KG};
 use serde::{Deserialize, Serialize};
@@ -147,7 +148,7 @@ impl SphOutcome {
             m_target: m_t,
             m_impactor: m_i,
             contact_frame: {
-                let (r, v) = sph_contact(stage);
+                let (r, v) = sph_contact(&stage.start);
                 contact_frame(r, v)
             },
         }
@@ -177,12 +178,12 @@ fn contact_frame(r: [f64; 3], v: [f64; 3]) -> [[f64; 3]; 3] {
 /// Relative position at first contact of the SPH start orbit (impactor − target, SPH frame)
 /// and a velocity with the orbit's angular momentum: the incoming point at r_coll of the conic
 /// through (r0, v0), found from its eccentricity vector (μ = v_esc² r_coll / 2).
-fn sph_contact(stage: &ImpactStage) -> ([f64; 3], [f64; 3]) {
-    let st = &stage.start;
+fn sph_contact(st: &ImpactStart) -> ([f64; 3], [f64; 3]) {
     let h = cross(st.r0, st.v0);
     let hn = norm(h);
     if hn <= 1e-12 * norm(st.r0) * norm(st.v0) {
-        return (st.r0, st.v0);
+        // Head-on: the line of centres does not turn.
+        return (scale(st.r0, 1.0 / norm(st.r0)), st.v0);
     }
     let mu = 0.5 * st.v_esc * st.v_esc * st.r_coll;
     let ecc = sub(
@@ -277,4 +278,142 @@ pub fn remnant_bodies(out: &SphOutcome, c: &Contact) -> (Vec<RemnantBody>, bool)
         }
     }
     (bodies, merged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nbody::kepler;
+    use crate::sph::orbit::ImpactGeometry;
+
+    fn geometry(angle: f64) -> ImpactGeometry {
+        ImpactGeometry {
+            m_tar: 0.6 * M_EARTH_KG,
+            m_imp: 0.3 * M_EARTH_KG,
+            r_tar: 5.5e6,
+            r_imp: 4.4e6,
+            v_over_vesc: 1.3,
+            angle_deg: angle,
+            separation: 3.0,
+        }
+    }
+
+    /// The contact point of the SPH start orbit is where the two-body orbit from the start
+    /// state reaches r_coll (Kepler propagation over −t0), to 1e-9 in direction.
+    #[test]
+    fn the_sph_contact_direction_is_where_the_start_orbit_reaches_r_coll() {
+        for angle in [0.0, 20.0, 45.0, 75.0] {
+            let g = geometry(angle);
+            let st = g.start(G_SI).unwrap();
+            let (rc, _) = sph_contact(&st);
+            let mu = G_SI * (g.m_tar + g.m_imp);
+            let (x, _) = kepler::propagate(mu, st.r0, st.v0, -st.t0);
+            assert!(
+                (norm(x) / st.r_coll - 1.0).abs() < 1e-6,
+                "contact at {}",
+                norm(x)
+            );
+            let d = norm(sub(scale(x, 1.0 / norm(x)), rc));
+            assert!(d < 1e-9, "angle {angle}: direction off by {d}");
+        }
+    }
+
+    /// Bodies placed at the SPH contact state map onto the N-body contact state, whatever
+    /// the N-body frame's orientation: positions and velocities to 1e-9 (relative).
+    #[test]
+    fn remnants_at_the_contact_state_map_onto_the_nbody_contact() {
+        let g = geometry(40.0);
+        let st = g.start(G_SI).unwrap();
+        let mu = G_SI * (g.m_tar + g.m_imp);
+        let (xc, vc) = kepler::propagate(mu, st.r0, st.v0, -st.t0);
+        let (ft, fi) = (g.m_imp / (g.m_tar + g.m_imp), g.m_tar / (g.m_tar + g.m_imp));
+        let rem = |m: f64, com, vcom| RemnantOutcome {
+            mass: m / M_EARTH_KG,
+            core_fraction: 0.3,
+            envelope: 0.0,
+            from_target: 0.0,
+            com,
+            vcom,
+            spin: [0.0; 3],
+            spin_period_h: f64::INFINITY,
+            radius_km: 1.0,
+            n: 100,
+        };
+        let out = SphOutcome {
+            regime: Regime::HitAndRun,
+            largest: rem(g.m_tar, scale(xc, -ft), scale(vc, -ft)),
+            second: Some(rem(g.m_imp, scale(xc, fi), scale(vc, fi))),
+            disc_mass: 0.0,
+            escaping_mass: 0.0,
+            debris: 0.0,
+            time_after_contact_h: 0.0,
+            m_target: 0.6,
+            m_impactor: 0.3,
+            contact_frame: {
+                let (r, v) = sph_contact(&st);
+                contact_frame(r, v)
+            },
+        };
+        // An N-body frame rotated by 1 rad about (1, 2, 3), centred at 1 AU, in AU and AU/yr.
+        let axis = scale([1.0, 2.0, 3.0], 1.0 / 14f64.sqrt());
+        let rot = |w: [f64; 3]| {
+            let (c, s) = (1f64.cos(), 1f64.sin());
+            add(
+                add(scale(w, c), scale(cross(axis, w), s)),
+                scale(axis, dot(axis, w) * (1.0 - c)),
+            )
+        };
+        let msun = M_EARTH_KG / crate::units::M_SUN_KG;
+        let (x0, v0) = ([1.0, 0.0, 0.0], [0.0, 6.28, 0.0]);
+        let at = |f: f64| add(x0, scale(rot(scale(xc, f)), 1.0 / AU_M));
+        let vat = |f: f64| add(v0, scale(rot(scale(vc, f)), 1.0 / AU_PER_YR_M_S));
+        let c = Contact {
+            x_target: at(-ft),
+            v_target: vat(-ft),
+            x_impactor: at(fi),
+            v_impactor: vat(fi),
+            m_target: 0.6 * msun,
+            m_impactor: 0.3 * msun,
+            r_target: 1e-5,
+            r_impactor: 1e-5,
+        };
+        let (bodies, merged) = remnant_bodies(&out, &c);
+        assert!(!merged && bodies.len() == 2);
+        for (b, (x, v)) in bodies
+            .iter()
+            .zip([(c.x_target, c.v_target), (c.x_impactor, c.v_impactor)])
+        {
+            let dx = norm(sub(sub(b.x, x0), sub(x, x0))) / norm(sub(x, x0));
+            let dv = norm(sub(sub(b.v, v0), sub(v, v0))) / norm(sub(v, v0));
+            assert!(dx < 1e-9 && dv < 1e-9, "dx {dx}, dv {dv}");
+        }
+    }
+
+    #[test]
+    fn regimes_follow_the_remnants() {
+        let s = |mass: f64, from_target: f64| RemnantOutcome {
+            mass,
+            core_fraction: 0.3,
+            envelope: 0.0,
+            from_target,
+            com: [0.0; 3],
+            vcom: [0.0; 3],
+            spin: [0.0; 3],
+            spin_period_h: 1.0,
+            radius_km: 1.0,
+            n: 100,
+        };
+        assert_eq!(
+            classify(1.0, 0.5, 1.0, Some(&s(0.4, 0.0))),
+            Regime::HitAndRun
+        );
+        assert_eq!(classify(1.0, 0.5, 1.46, None), Regime::PerfectMerge);
+        assert_eq!(classify(1.0, 0.5, 1.2, None), Regime::Disruption);
+        assert_eq!(classify(1.0, 0.5, 0.1, None), Regime::SuperCatastrophic);
+        // A second clump of target material is a fragment, not a surviving impactor.
+        assert_eq!(
+            classify(1.0, 0.5, 0.9, Some(&s(0.2, 0.2))),
+            Regime::Disruption
+        );
+    }
 }
