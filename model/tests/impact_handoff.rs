@@ -1,39 +1,12 @@
 //! The SPH hand-off of a formation run, in process: two embryos on crossing orbits meet at
-//! t ≈ 0.011 yr (v_imp ≈ v_esc, 5°). Resolve mode parks the run at contact; the SPH child's
+//! t ≈ 0.013 yr (v_imp ≈ v_esc, nearly head-on). Resolve mode parks the run at contact; the SPH child's
 //! outcome becomes the remnant; a parked run serialised and resumed gives the same bytes.
 
 use model::impact::{Resolution, SphOutcome};
 use model::scene::{Scene, SceneRun};
 use serde_json::Value;
 
-const SCENE: &str = r#"
-kind = "formation"
-t_end = 0.05
-[star]
-mass = 1.0
-[disc]
-mass = 0.05
-r_cutoff = 50.0
-beta = 0.9
-r_in = 0.1
-alpha = 2e-3
-dust_to_gas = 0.0149
-wind_rate = 1e-7
-[solids]
-planetesimal_radius = 0.3
-[nbody]
-integrator = "hybrid"
-collision_model = "ls2012"
-[[embryo]]
-name = "a"
-mass = 0.6
-a = 1.0
-[[embryo]]
-name = "b"
-mass = 0.3
-a = 1.0015
-M = 0.1
-"#;
+const SCENE: &str = include_str!("../../tests/scenes/crossing-embryos.toml");
 
 fn with_sph(mode: &str, extra: &str) -> String {
     format!("{SCENE}[sph]\nmode = \"{mode}\"\nparticles = 600\nduration = 0.5\n{extra}")

@@ -1,5 +1,5 @@
 //! Giant impacts handed to SPH jobs, end to end with real workers: two embryos on crossing
-//! orbits meet at t ≈ 0.011 yr. In resolve mode the formation job parks in `waiting`, its
+//! orbits meet at t ≈ 0.013 yr. In resolve mode the formation job parks in `waiting`, its
 //! SPH child runs (killed with SIGKILL midway and resumed from its checkpoint), the parent is
 //! re-queued by the child's end and finishes with the SPH remnant: byte-identical to a run
 //! without interruptions. Record mode never waits; a failing child falls back to the scaling
@@ -10,33 +10,7 @@ use std::time::Duration;
 
 use e2e::*;
 
-const SCENE: &str = r#"kind = "formation"
-t_end = 0.05
-[star]
-mass = 1.0
-[disc]
-mass = 0.05
-r_cutoff = 50.0
-beta = 0.9
-r_in = 0.1
-alpha = 2e-3
-dust_to_gas = 0.0149
-wind_rate = 1e-7
-[solids]
-planetesimal_radius = 0.3
-[nbody]
-integrator = "hybrid"
-collision_model = "ls2012"
-[[embryo]]
-name = "a"
-mass = 0.6
-a = 1.0
-[[embryo]]
-name = "b"
-mass = 0.3
-a = 1.0015
-M = 0.1
-"#;
+const SCENE: &str = include_str!("../scenes/crossing-embryos.toml");
 
 fn scene(mode: &str, particles: u64, hours: f64) -> String {
     format!("{SCENE}[sph]\nmode = \"{mode}\"\nparticles = {particles}\nduration = {hours}\n")

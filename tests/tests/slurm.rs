@@ -29,6 +29,8 @@ fn squeue_ids(job: &str) -> Vec<String> {
 
 #[test]
 fn slurm_array_drains_population_exactly_once() {
+    // One single-node cluster: the arrays of the tests here must not share it.
+    let _g = serial();
     assert_eq!(
         std::env::var("POPSYNTH_SLURM").as_deref(),
         Ok("1"),
@@ -118,4 +120,81 @@ fn slurm_array_drains_population_exactly_once() {
         .unwrap()
         .to_string();
     assert_eq!(stored, reference_result(&dir.join("scenes/s0000.toml")));
+}
+
+/// The SPH array: a resolve-mode formation system waits on its giant impact; the formation
+/// array (`--kinds formation`) and `deploy/slurm/sph-worker.sbatch` finish it
+/// between them, the SPH job on the SPH task.
+#[test]
+fn slurm_sph_array_runs_the_impacts_of_a_formation_array() {
+    let _g = serial();
+    assert_eq!(
+        std::env::var("POPSYNTH_SLURM").as_deref(),
+        Ok("1"),
+        "single-node Slurm must be running (source tests/services.sh)"
+    );
+    let dir = scratch("slurm-sph");
+    let db = pg_database("slurm_sph");
+    let scene = std::fs::read_to_string(repo_root().join("tests/scenes/crossing-embryos.toml"))
+        .unwrap()
+        + "[sph]\nmode = \"resolve\"\nparticles = 600\nduration = 0.5\n";
+    let spec = write_population(&dir, "slurm-sph", &[scene]);
+    ok(popsynth().arg("submit").arg(&spec).args(["--db", &db]));
+    let submit = |script: &str, extra: &[&str], args: &str, idle: &str| {
+        let out = ok(Command::new("sbatch")
+            .args(["--parsable", "--array=1-1"])
+            .args(extra)
+            .arg(format!("--output={}/task-%A_%a.out", dir.display()))
+            .arg(repo_root().join(script))
+            .current_dir(&dir)
+            .env("POPSYNTH_DB", &db)
+            .env("POPSYNTH_WORKER", bin_dir().join("popsynth-worker"))
+            .env("POPSYNTH_IDLE_EXIT", idle)
+            .env("POPSYNTH_WORKER_ARGS", args)
+            .env("POPSYNTH_LEASE", "4s"));
+        out.trim().split(';').next().unwrap().to_string()
+    };
+    // The node has 2 CPUs: one task each, side by side. The formation task outlives the
+    // SPH run, so it is there to take its re-queued job.
+    let formation = submit(
+        "deploy/slurm/worker.sbatch",
+        &[],
+        "--kinds formation",
+        "20s",
+    );
+    let sph = submit(
+        "deploy/slurm/sph-worker.sbatch",
+        &["--cpus-per-task=1"],
+        "",
+        "5s",
+    );
+    wait_for("both arrays finished", Duration::from_secs(180), || {
+        (squeue_ids(&formation).is_empty() && squeue_ids(&sph).is_empty()).then_some(())
+    });
+    let state = |kind: &str| {
+        query(
+            &db,
+            &format!("SELECT state, lease_owner FROM jobs WHERE kind = '{kind}'"),
+        )[0]
+        .clone()
+    };
+    let logs: String = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("task-"))
+        .map(|e| std::fs::read_to_string(e.path()).unwrap_or_default())
+        .collect();
+    assert_eq!(state("formation")["state"], "done", "{logs}");
+    assert_eq!(state("sph")["state"], "done", "{logs}");
+    assert!(
+        state("sph")["lease_owner"]
+            .as_str()
+            .unwrap()
+            .starts_with("slurm-sph-"),
+        "the SPH task ran the SPH job"
+    );
+    assert_eq!(
+        query(&db, "SELECT applied FROM impacts")[0]["applied"],
+        "sph"
+    );
 }
