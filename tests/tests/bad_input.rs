@@ -72,6 +72,14 @@ fn malformed_specs_are_refused_and_change_nothing() {
             &["missing-*.toml", "matches no file"],
         ),
         (
+            "name = \"bad\"\nn_systems = 2\nseed = 1\n[sph]\nmode = \"resolve\"\ngamma_min = 2.0\n",
+            &["sph.gamma_min", "2", "[0, 1]"],
+        ),
+        (
+            "name = \"bad\"\nn_systems = 2\nseed = 1\n[sph]\nmode = \"sometimes\"\n",
+            &["sometimes", "off", "record", "resolve"],
+        ),
+        (
             "name = \"good\"\nscenes = [\"ok.toml\"]\n",
             &["already exists with a different spec"],
         ),
@@ -85,7 +93,7 @@ fn malformed_specs_are_refused_and_change_nothing() {
         );
         // A fresh database is not even created.
         let fresh = dir.join(format!("fresh{i}.db"));
-        if i < 7 {
+        if i + 1 < cases.len() {
             fails_with(
                 popsynth()
                     .arg("submit")

@@ -45,12 +45,13 @@ pub struct BodySpec {
     pub envelope: Option<GasEnvelope>,
 }
 
-/// Mean molecular weight of the envelope gas: a solar H₂/He mixture (X = 0.70, Y = 0.28,
-/// Z = 0.02), μ = 1/(X/2 + Y/4 + Z/μ_Z) ≈ 2.35, the value planet-formation envelope models use.
-pub const ENVELOPE_MU: f64 = 2.35;
-/// Adiabatic index of the envelope gas: molecular H₂ with rotation excited (c_v = 5/2 k) and
-/// monatomic He (3/2 k) at the mixture's number fractions (5:1), γ = 1 + k/c̄_v = 1.43.
-pub const ENVELOPE_GAMMA: f64 = 1.43;
+/// Mean molecular weight of the envelope gas: the planet model's envelope gas
+/// ([`crate::planet::envelope::eos::IdealGas`], solar H₂/He, X = 0.70, Y = 0.28), so a body
+/// carries the same gas into SPH that its envelope structure was solved with.
+pub const ENVELOPE_MU: f64 = 2.34;
+/// Adiabatic index of the envelope gas: 7/5, molecular H₂ with rotation excited, as in the
+/// planet model (literature.md §7.2).
+pub const ENVELOPE_GAMMA: f64 = 1.4;
 
 /// An ideal-gas envelope layer (mass fraction and temperature at its base).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -666,6 +667,12 @@ mod tests {
             thermal: ThermalModel::ConstantU,
             envelope: None,
         }
+    }
+
+    #[test]
+    fn the_envelope_gas_is_the_planet_models() {
+        let g = crate::planet::envelope::eos::IdealGas::default();
+        assert_eq!((g.mu, g.gamma), (ENVELOPE_MU, ENVELOPE_GAMMA));
     }
 
     /// A 0.5 M⊕ body with a 5 % H/He envelope: the gas layer holds exactly that mass, is
