@@ -2,13 +2,14 @@
 //! impact runs as the SPH scene a formation run hands to an SPH job (duration counted from
 //! contact), and the collision model (LS12) resolves the same impact at the SPH bodies'
 //! radii. Output: `impacts.csv` (one row per impact: inputs, both outcomes, cost) and
-//! `impacts.png` (SPH against scaling-law largest-remnant mass).
+//! `impacts.png` (SPH against scaling-law largest-remnant mass). `--quick`: 1000 particles,
+//! 2 h after contact.
 
 use super::BenchOptions;
 use crate::plot::{self, ColorPoint, Scale};
 use crate::sph_cmd::{cached_body, BodyInput, ImpactScene};
 use anyhow::{Context, Result};
-use model::collision::{setup_pair, setup_relative, CollisionModel, Resolver, Units};
+use model::collision::{setup_pair, setup_relative, CollisionModel, Regime, Resolver, Units};
 use model::impact::outcome::regime_class;
 use model::scene::sph::SphRun;
 use model::sph::eos::TillotsonMaterial;
@@ -37,6 +38,19 @@ pub struct ImpactArgs {
     /// Impact angles of the grid, degrees.
     #[arg(long, value_delimiter = ',', default_values_t = [30.0, 60.0])]
     pub angle: Vec<f64>,
+}
+
+impl Default for ImpactArgs {
+    fn default() -> Self {
+        ImpactArgs {
+            n: 4000,
+            hours: 24.0,
+            target: 0.5,
+            gamma: vec![0.25, 0.7],
+            v: vec![1.1, 1.5, 2.5],
+            angle: vec![30.0, 60.0],
+        }
+    }
 }
 
 fn body(mass_earth: f64) -> BodyInput {
@@ -85,11 +99,13 @@ pub fn run(opts: &BenchOptions, args: &ImpactArgs) -> Result<()> {
     );
     std::fs::create_dir_all(&opts.out)?;
     let cache = opts.out.join("impact-bodies");
+    // Quick: the same grid, 1000 particles and 2 h after contact (about 2 min).
     let hours = if opts.quick {
         args.hours.min(2.0)
     } else {
         args.hours
     };
+    let n_particles = if opts.quick { args.n.min(1000) } else { args.n };
     let mut rows = Vec::new();
     let total = Instant::now();
     for &gamma in &args.gamma {
@@ -99,7 +115,7 @@ pub fn run(opts: &BenchOptions, args: &ImpactArgs) -> Result<()> {
                     kind: "sph".into(),
                     target: body(args.target),
                     impactor: body(args.target * gamma),
-                    n_particles: args.n,
+                    n_particles,
                     v_over_vesc: v,
                     angle_deg: angle,
                     separation: 2.0,
@@ -111,6 +127,7 @@ pub fn run(opts: &BenchOptions, args: &ImpactArgs) -> Result<()> {
                 let [st, si] = scene.body_specs();
                 let (bt, bi) = (cached_body(&st, &cache)?, cached_body(&si, &cache)?);
                 let (ls_regime, ls_lr, ls_slr) = scaling_law(&scene, bt.radius, bi.radius)?;
+                let ls_regime = regime_class(ls_regime).to_string();
                 let mut run = SphRun::with_bodies(&scene, bt, bi);
                 let wall = Instant::now();
                 let cpu0 = jobs::sys::process_cpu_seconds();
@@ -155,15 +172,15 @@ pub fn run(opts: &BenchOptions, args: &ImpactArgs) -> Result<()> {
     println!(
         "{} impacts at N = {}, {hours} h after contact: regimes agree in {agree}; mean |M_lr,SPH/M_lr,LS12 − 1| = {mean_abs:.3}; total {:.0} s wall",
         rows.len(),
-        args.n,
+        n_particles,
         total.elapsed().as_secs_f64()
     );
     Ok(())
 }
 
-/// The LS12 outcome of `scene` at contact for body radii `rt`, `ri` (m): regime class, M_lr
-/// and M_slr (M⊕).
-fn scaling_law(scene: &ImpactScene, rt: f64, ri: f64) -> Result<(String, f64, f64)> {
+/// The LS12 outcome of `scene` at contact for body radii `rt`, `ri` (m): regime, M_lr and
+/// M_slr (M⊕).
+pub(crate) fn scaling_law(scene: &ImpactScene, rt: f64, ri: f64) -> Result<(Regime, f64, f64)> {
     let (mt, mi) = (
         scene.target.mass_earth * M_EARTH_KG,
         scene.impactor.mass_earth * M_EARTH_KG,
@@ -179,7 +196,7 @@ fn scaling_law(scene: &ImpactScene, rt: f64, ri: f64) -> Result<(String, f64, f6
         .resolve(&t, &i)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let m = |k: usize| out.remnants.get(k).map_or(0.0, |r| r.mass / M_EARTH_KG);
-    Ok((regime_class(out.regime).into(), m(0), m(1)))
+    Ok((out.regime, m(0), m(1)))
 }
 
 fn write(opts: &BenchOptions, rows: &[Row], target: f64) -> Result<()> {

@@ -21,7 +21,6 @@ use super::BenchOptions;
 use crate::plot::{self, Scale, Series};
 use crate::sph_cmd::{run_scene_observed, BodyInput, ImpactScene, SphScene};
 use anyhow::{Context, Result};
-use model::collision::{setup_pair, setup_relative, CollisionModel, Resolver, Units};
 use model::sph::eos::{EosTable, TillotsonMaterial};
 use model::sph::hydro::{derivatives, Gravity};
 use model::sph::integrate::Sim;
@@ -483,24 +482,6 @@ fn profile_csv_one(opts: &BenchOptions, thermal: ThermalModel, tag: &str) -> Res
     Ok(())
 }
 
-/// Leinhardt & Stewart (2012) largest and second remnant (kg) and regime for
-/// the benchmark impact with the SPH bodies' profile radii (m).
-fn ls2012_prediction(r_tar: f64, r_imp: f64) -> Result<(f64, f64, String)> {
-    let (mt, mi) = (TARGET_EARTH * M_EARTH_KG, IMPACTOR_EARTH * M_EARTH_KG);
-    let r_coll = r_tar + r_imp;
-    let mu = G_SI * (mt + mi);
-    let v_esc = (2.0 * mu / r_coll).sqrt();
-    let b = (ANGLE_DEG * std::f64::consts::PI / 180.0).sin();
-    let rel = setup_relative(mu, r_coll, V_OVER_VESC * v_esc, b, r_coll)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let (t, i) = setup_pair((mt, r_tar), (mi, r_imp), rel, [0.0; 3], [0.0; 3]);
-    let out = Resolver::new(CollisionModel::Ls2012, Units::Si)
-        .resolve(&t, &i)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let m = |k: usize| out.remnants.get(k).map_or(0.0, |r| r.mass);
-    Ok((m(0), m(1), serde_json::to_string(&out.regime)?))
-}
-
 /// One convergence run's result, stored as JSON next to its time series so
 /// runs at different N (separate processes) combine into one table.
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -542,11 +523,11 @@ fn convergence(opts: &BenchOptions, args: &SphArgs) -> Result<()> {
     );
     let geo: ImpactGeometry = probe.geometry(rt, ri);
     let t_contact_h = -geo.start(G_SI).map_err(|e| anyhow::anyhow!("{e}"))?.t0 / 3600.0;
-    let (ls_lr, ls_slr, regime) = ls2012_prediction(rt, ri)?;
+    let (regime, ls_lr, ls_slr) = super::impacts::scaling_law(&probe, rt, ri)?;
+    let regime = serde_json::to_string(&regime)?;
     eprintln!(
         "LS2012 ({regime}): M_lr = {:.4} M_E, M_slr = {:.4} M_E; first contact {t_contact_h:.3} h after start",
-        ls_lr / M_EARTH_KG,
-        ls_slr / M_EARTH_KG
+        ls_lr, ls_slr
     );
     for &n in &args.n {
         let dir = opts.out.join(format!("sph-convergence-N{n}"));
@@ -620,7 +601,7 @@ fn convergence(opts: &BenchOptions, args: &SphArgs) -> Result<()> {
         }
     }
     runs.sort_by_key(|r| r.n);
-    let ls = ls_lr / M_EARTH_KG;
+    let ls = ls_lr;
     let rows: Vec<Vec<String>> = runs
         .iter()
         .map(|r| {

@@ -364,7 +364,7 @@ mod tests {
             )
         };
         let msun = M_EARTH_KG / crate::units::M_SUN_KG;
-        let (x0, v0) = ([1.0, 0.0, 0.0], [0.0, 6.28, 0.0]);
+        let (x0, v0) = ([1.0, 0.0, 0.0], [0.0, std::f64::consts::TAU, 0.0]);
         let at = |f: f64| add(x0, scale(rot(scale(xc, f)), 1.0 / AU_M));
         let vat = |f: f64| add(v0, scale(rot(scale(vc, f)), 1.0 / AU_PER_YR_M_S));
         let c = Contact {
