@@ -269,6 +269,27 @@ impl Drop for Worker {
     }
 }
 
+/// The rows of each of `sqls`, as JSON text comparable across databases and back-ends: row
+/// ids (`system_id`) removed, and every number as a double (PostgreSQL's JSON prints an
+/// integral double as 200, SQLite as 200.0).
+pub fn comparable_rows(db: &str, sqls: &[&str]) -> Vec<String> {
+    let mut out = Vec::new();
+    for sql in sqls {
+        for mut row in query(db, sql) {
+            if let Some(o) = row.as_object_mut() {
+                o.remove("system_id");
+                for v in o.values_mut() {
+                    if let Some(x) = v.as_f64() {
+                        *v = serde_json::json!(x);
+                    }
+                }
+            }
+            out.push(row.to_string());
+        }
+    }
+    out
+}
+
 /// Poll `f` every 50 ms until it returns Some, or panic after `timeout`.
 pub fn wait_for<T>(what: &str, timeout: Duration, mut f: impl FnMut() -> Option<T>) -> T {
     let start = Instant::now();

@@ -57,30 +57,19 @@ fn job_state(db: &str, kind: &str) -> String {
 
 /// Everything the run stored that must not depend on interruptions or the back-end.
 fn results(db: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    for sql in [
-        "SELECT idx, status, result, n_planets, n_collisions, budget_error FROM systems",
-        "SELECT p.* FROM planets p ORDER BY p.idx",
-        "SELECT c.* FROM collisions c ORDER BY c.idx",
-        "SELECT collision_key, mode, t, target, impactor, m_target, m_impactor, gamma, v_ratio, \
-         angle, particles, scene, request, pred_regime, pred_m_largest, status, regime, \
-         m_largest, m_second, core_fraction_largest, spin_period_largest_h, disc_mass, \
-         escaping_mass, debris, time_after_contact_h, n_particles_end, steps, \
-         particle_updates, result, snapshot_checksum, applied FROM impacts",
-    ] {
-        for mut row in query(db, sql) {
-            if let Some(o) = row.as_object_mut() {
-                o.remove("system_id");
-                for v in o.values_mut() {
-                    if let Some(x) = v.as_f64() {
-                        *v = serde_json::json!(x);
-                    }
-                }
-            }
-            out.push(row.to_string());
-        }
-    }
-    out
+    comparable_rows(
+        db,
+        &[
+            "SELECT idx, status, result, n_planets, n_collisions, budget_error FROM systems",
+            "SELECT p.* FROM planets p ORDER BY p.idx",
+            "SELECT c.* FROM collisions c ORDER BY c.idx",
+            "SELECT collision_key, mode, t, target, impactor, m_target, m_impactor, gamma, v_ratio, \
+             angle, particles, scene, request, pred_regime, pred_m_largest, status, regime, \
+             m_largest, m_second, core_fraction_largest, spin_period_largest_h, disc_mass, \
+             escaping_mass, debris, time_after_contact_h, n_particles_end, steps, \
+             particle_updates, result, snapshot_checksum, applied FROM impacts",
+        ],
+    )
 }
 
 #[test]

@@ -26,32 +26,19 @@ fn write_spec(dir: &Path, name: &str, n: u64, t_end: f64) -> PathBuf {
 
 /// Everything a finished population stored, row by row, in a fixed order.
 fn results(db: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    for sql in [
-        "SELECT idx, status, result, t_end, end_reason, n_planets, n_collisions, feh, disc_row \
-         FROM systems ORDER BY idx",
-        "SELECT s.idx AS system, p.* FROM planets p JOIN systems s ON s.id = p.system_id \
-         ORDER BY s.idx, p.idx",
-        "SELECT s.idx AS system, c.* FROM collisions c JOIN systems s ON s.id = c.system_id \
-         ORDER BY s.idx, c.idx",
-        "SELECT s.idx AS system, o.name, o.checksum, o.bytes FROM outputs o \
-         JOIN systems s ON s.id = o.system_id ORDER BY s.idx, o.name",
-    ] {
-        for mut row in query(db, sql) {
-            if let Some(o) = row.as_object_mut() {
-                // Row ids differ between databases; what they point at does not.
-                o.remove("system_id");
-                // PostgreSQL's JSON prints an integral double as 200, SQLite as 200.0.
-                for v in o.values_mut() {
-                    if let Some(x) = v.as_f64() {
-                        *v = serde_json::json!(x);
-                    }
-                }
-            }
-            out.push(row.to_string());
-        }
-    }
-    out
+    comparable_rows(
+        db,
+        &[
+            "SELECT idx, status, result, t_end, end_reason, n_planets, n_collisions, feh, disc_row \
+             FROM systems ORDER BY idx",
+            "SELECT s.idx AS system, p.* FROM planets p JOIN systems s ON s.id = p.system_id \
+             ORDER BY s.idx, p.idx",
+            "SELECT s.idx AS system, c.* FROM collisions c JOIN systems s ON s.id = c.system_id \
+             ORDER BY s.idx, c.idx",
+            "SELECT s.idx AS system, o.name, o.checksum, o.bytes FROM outputs o \
+             JOIN systems s ON s.id = o.system_id ORDER BY s.idx, o.name",
+        ],
+    )
 }
 
 fn workers(dir: &Path, db: &str, extra: &[&str]) -> Vec<Worker> {
