@@ -156,12 +156,20 @@ fn demo_forms_a_population_and_reports_it_and_resumes_after_an_interrupt() {
             };
             if done >= 1 {
                 let pg = format!("-{}", child.id());
-                assert!(Command::new("kill")
-                    .args(["-INT", "--", &pg])
-                    .status()
-                    .unwrap()
-                    .success());
-                interrupted = true;
+                let kill = |sig: &str| {
+                    assert!(Command::new("kill")
+                        .args([sig, "--", &pg])
+                        .status()
+                        .unwrap()
+                        .success())
+                };
+                // Frozen first, so the work left now is the work the interrupt leaves: a
+                // short job cannot finish between this look and the signal.
+                kill("-STOP");
+                let left = scalar(&db(&cut), "SELECT COUNT(*) FROM jobs WHERE state <> 'done'");
+                kill("-INT");
+                kill("-CONT");
+                interrupted = left > 0;
                 break;
             }
         }

@@ -92,7 +92,20 @@ fn a_20x10_population_killed_midway_and_restarted_is_byte_identical() {
             // Checkpoints of finished jobs are deleted: any left belongs to a running job.
             let done = scalar(&b, "SELECT COUNT(*) AS n FROM jobs WHERE state = 'done'");
             let cps = scalar(&b, "SELECT COUNT(*) AS n FROM checkpoints");
-            (done >= 4 && cps >= 1).then_some(())
+            if done < 4 || cps < 1 {
+                return None;
+            }
+            // Frozen, the workers cannot finish that job between this look and the kill.
+            for w in &ws {
+                w.signal("STOP");
+            }
+            if scalar(&b, "SELECT COUNT(*) AS n FROM checkpoints") >= 1 {
+                return Some(());
+            }
+            for w in &ws {
+                w.signal("CONT");
+            }
+            None
         },
     );
     for w in &ws {
