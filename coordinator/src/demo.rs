@@ -10,6 +10,7 @@ use std::fs::OpenOptions;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+use tokio::signal::unix::{signal, SignalKind};
 
 use anyhow::{bail, Context, Result};
 use jobs::{OpenMode, Store};
@@ -135,6 +136,10 @@ async fn work(db: &str, name: &str, out: &Path, exe: &Path) -> Result<()> {
         .progress_chars("=> "),
     );
     let mut workers: Vec<Option<Child>> = (0..WORKERS).map(|_| None).collect();
+    // Handled, not left to the default: a demo started in the background inherits SIGINT
+    // ignored and would otherwise keep respawning workers after an interrupt.
+    let mut interrupt = signal(SignalKind::interrupt())?;
+    let mut terminate = signal(SignalKind::terminate())?;
     let mut restarts = 0usize;
     let mut started = 0usize;
     let result = loop {
@@ -180,7 +185,11 @@ async fn work(db: &str, name: &str, out: &Path, exe: &Path) -> Result<()> {
                 out.display()
             ));
         }
-        tokio::time::sleep(Duration::from_millis(500)).await;
+        tokio::select! {
+            _ = tokio::time::sleep(Duration::from_millis(500)) => {}
+            _ = interrupt.recv() => break Err(stop_workers(&mut workers, out)),
+            _ = terminate.recv() => break Err(stop_workers(&mut workers, out)),
+        }
     };
     bar.finish();
     store.close().await;
@@ -189,6 +198,24 @@ async fn work(db: &str, name: &str, out: &Path, exe: &Path) -> Result<()> {
         c.wait()?;
     }
     result
+}
+
+/// Asks every worker to checkpoint, release its job and exit (TERM: a Ctrl-C has already sent
+/// them INT, and a second INT would make them exit at once), waits for them, and says how to
+/// resume.
+fn stop_workers(workers: &mut [Option<Child>], out: &Path) -> anyhow::Error {
+    for c in workers.iter_mut().flatten() {
+        let _ = Command::new("kill")
+            .args(["-TERM", &c.id().to_string()])
+            .status();
+    }
+    for c in workers.iter_mut().flatten() {
+        let _ = c.wait();
+    }
+    anyhow::anyhow!(
+        "interrupted: the workers checkpointed and released their jobs; rerun `popsynth demo --out {}` to resume",
+        out.display()
+    )
 }
 
 /// `popsynth demo`.

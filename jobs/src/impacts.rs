@@ -5,7 +5,7 @@
 use sqlx::{Any, Row, Transaction};
 
 use crate::error::StoreError;
-use crate::store::{CheckpointData, Lease, Store};
+use crate::store::{Backend, CheckpointData, Lease, Store};
 use model::impact::{ImpactRequest, SphOutcome};
 
 /// What [`Store::queue_impact`] did.
@@ -330,6 +330,40 @@ impl Store {
         .execute(&mut **tx)
         .await?;
         self.wake_parent_tx(tx, job_id).await
+    }
+
+    /// Serialises a parent parking with its children ending (PostgreSQL; SQLite's
+    /// `BEGIN IMMEDIATE` already serialises every write transaction). Without it, under READ
+    /// COMMITTED, a child ending while its parent parks could see the parent still running
+    /// while the parent sees the child unfinished, and nobody would wake the parent. Taken
+    /// first in the transaction, before any row lock, so it cannot deadlock with them.
+    pub(crate) async fn lock_family(
+        &self,
+        tx: &mut Transaction<'static, Any>,
+        parent: Option<i64>,
+    ) -> Result<(), StoreError> {
+        if let (Backend::Postgres, Some(p)) = (self.backend(), parent) {
+            sqlx::query("SELECT COUNT(*) FROM (SELECT pg_advisory_xact_lock(7415202, CAST($1 AS INTEGER))) AS l")
+                .bind(p)
+                .fetch_one(&mut **tx)
+                .await?;
+        }
+        Ok(())
+    }
+
+    /// The parent of `job_id`, if it has one.
+    pub(crate) async fn parent_of(
+        &self,
+        tx: &mut Transaction<'static, Any>,
+        job_id: i64,
+    ) -> Result<Option<i64>, StoreError> {
+        Ok(sqlx::query("SELECT parent_id FROM jobs WHERE id = $1")
+            .bind(job_id)
+            .fetch_optional(&mut **tx)
+            .await?
+            .map(|r| r.try_get::<Option<i64>, _>(0))
+            .transpose()?
+            .flatten())
     }
 
     /// Re-queues the waiting parent of an ended child (no-op otherwise).

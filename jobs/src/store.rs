@@ -949,6 +949,8 @@ impl Store {
     /// Record a failed attempt: requeued while attempts remain, else `failed` with the message.
     pub async fn fail(&self, lease: &Lease, message: &str) -> Result<AfterFailure, StoreError> {
         let mut tx = self.begin().await?;
+        let parent = self.parent_of(&mut tx, lease.job_id).await?;
+        self.lock_family(&mut tx, parent).await?;
         self.fence(&mut tx, lease).await?;
         let state: String = sqlx::query(self.sql(
             "UPDATE jobs SET \
@@ -979,6 +981,10 @@ impl Store {
     /// A retry after a lost acknowledgement is recognised (job done under this same lease).
     pub async fn complete(&self, lease: &Lease, c: &Completion) -> Result<(), StoreError> {
         let mut tx = self.begin().await?;
+        if c.impact.is_some() {
+            let parent = self.parent_of(&mut tx, lease.job_id).await?;
+            self.lock_family(&mut tx, parent).await?;
+        }
         if let Err(e) = self.fence(&mut tx, lease).await {
             let row = sqlx::query("SELECT state, lease_id FROM jobs WHERE id = $1")
                 .bind(lease.job_id)
