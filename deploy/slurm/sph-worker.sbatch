@@ -3,7 +3,7 @@
 # `impacts`). Each task runs one SPH job at a time on all the CPUs Slurm gives it (the SPH
 # engine is thread-parallel), so ask for CPUs per task, not tasks. Submit with (README.md):
 #   POPSYNTH_DB=postgres://popsynth@dbhost/popsynth sbatch --array=1-8 --cpus-per-task=16 deploy/slurm/sph-worker.sbatch
-# Memory: about 2 kB per particle plus 1 kB per particle per checkpoint in flight; add
+# Memory: a few kB per particle, plus 0.6 kB per particle for each checkpoint in flight; add
 # --mem-per-cpu where the site requires it.
 #SBATCH --job-name=popsynth-sph
 #SBATCH --ntasks=1
