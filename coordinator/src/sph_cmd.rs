@@ -185,15 +185,15 @@ pub fn run_scene_observed(
         run.step()?; // assemble the impact
         run
     };
-    let stage = |run: &SphRun| run.impact().cloned().expect("assembled above");
-    let t_start = stage(&run).state.t;
-    let t_end = stage(&run).t_end;
+    fn stage(run: &SphRun) -> &model::scene::sph::ImpactStage {
+        run.impact().expect("assembled above")
+    }
+    let (t_start, t_end, evals0, updates0) = {
+        let s = stage(&run);
+        (s.sim.state.t, s.t_end, s.sim.state.evaluations, s.updates)
+    };
     let sig = install_signals();
     let wall = Instant::now();
-    let (evals0, updates0) = {
-        let s = stage(&run);
-        (s.state.evaluations, s.updates)
-    };
     let mut snaps = Vec::new();
     if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
         progress = false;
@@ -211,10 +211,10 @@ pub fn run_scene_observed(
         ProgressBar::hidden()
     };
     let save = |run: &SphRun, k: usize, a: Option<&Analysis>| -> Result<PathBuf> {
-        let s = run.impact().expect("assembled");
+        let s = stage(run);
         let path = out.join(format!("snap_{k:04}.h5"));
         let aj = a.map(serde_json::to_string).transpose()?;
-        swift::write_state(&path, &s.cfg, &s.state, aj.as_deref())
+        swift::write_state(&path, &s.sim.cfg, &s.sim.state, aj.as_deref())
             .with_context(|| format!("writing {}", path.display()))?;
         Ok(path)
     };
@@ -222,8 +222,7 @@ pub fn run_scene_observed(
     let mut exit_after_save = false;
     while !run.done() {
         let reached = run.step()?;
-        let s = run.impact().expect("assembled");
-        bar.set_position(((s.state.t - t_start) / 60.0) as u64);
+        bar.set_position(((stage(&run).sim.state.t - t_start) / 60.0) as u64);
         match sig.swap(SIG_NONE, Ordering::SeqCst) {
             SIG_USR1 => {
                 // Off-schedule save: no post-processing (thesis line 2030).
@@ -239,7 +238,7 @@ pub fn run_scene_observed(
         }
         if let Some(a) = reached {
             on_output(&a);
-            let k = run.impact().expect("assembled").k_out as usize;
+            let k = stage(&run).k_out as usize;
             snaps.push(save(&run, k, Some(&a))?);
             bar.set_message(format!("M_lr = {:.3} M_E", a.largest.mass / M_EARTH_KG));
             if exit_after_save {
@@ -252,8 +251,8 @@ pub fn run_scene_observed(
     let wall_s = wall.elapsed().as_secs_f64();
     let s = stage(&run);
     let stats = RunStats {
-        steps: s.state.step,
-        evaluations: s.state.evaluations - evals0,
+        steps: s.sim.state.step,
+        evaluations: s.sim.state.evaluations - evals0,
         particle_updates_per_s: (s.updates - updates0) / wall_s.max(1e-9),
         wall_s,
         snapshots: snaps,

@@ -64,10 +64,9 @@ impl Store {
                 .bind(req.key as i64)
                 .fetch_optional(&mut *tx)
                 .await?;
-        let queued = if let Some(r) = existing {
-            Queued::Exists {
-                job_id: r.try_get(0)?,
-            }
+        let (queued, child) = if let Some(r) = existing {
+            let job_id: i64 = r.try_get(0)?;
+            (Queued::Exists { job_id }, job_id)
         } else {
             let pid: Option<i64> = sqlx::query("SELECT population_id FROM jobs WHERE id = $1")
                 .bind(lease.job_id)
@@ -90,11 +89,7 @@ impl Store {
             let job_id = self
                 .insert_impact(&mut tx, lease, pid, system_id, req)
                 .await?;
-            Queued::New { job_id }
-        };
-        let child = match queued {
-            Queued::New { job_id } | Queued::Exists { job_id } => job_id,
-            Queued::LimitReached { .. } => unreachable!("returned above"),
+            (Queued::New { job_id }, job_id)
         };
         if let Some(cp) = park {
             self.insert_checkpoint(&mut tx, lease, &cp).await?;
@@ -372,26 +367,20 @@ impl Store {
         tx: &mut Transaction<'static, Any>,
         child: i64,
     ) -> Result<(), StoreError> {
-        let row = sqlx::query(
-            "SELECT c.state FROM jobs c JOIN jobs p ON p.id = c.parent_id \
-             WHERE c.id = $1 AND p.state = 'waiting' AND c.state IN ('done', 'failed', 'cancelled')",
+        let parent: Option<i64> = sqlx::query(
+            "UPDATE jobs SET state = 'queued' WHERE state = 'waiting' AND id = \
+             (SELECT parent_id FROM jobs WHERE id = $1 AND state IN ('done', 'failed', 'cancelled')) \
+             RETURNING id",
         )
         .bind(child)
         .fetch_optional(&mut **tx)
-        .await?;
-        let Some(r) = row else {
+        .await?
+        .map(|r| r.try_get(0))
+        .transpose()?;
+        let Some(parent) = parent else {
             return Ok(());
         };
-        let state: String = r.try_get(0)?;
-        let parent: i64 = sqlx::query(
-            "UPDATE jobs SET state = 'queued' WHERE id = (SELECT parent_id FROM jobs WHERE id = $1) \
-             AND state = 'waiting' RETURNING id",
-        )
-        .bind(child)
-        .fetch_one(&mut **tx)
-        .await?
-        .try_get(0)?;
-        self.event(tx, parent, "requeued", &format!("sph job {child} {state}"))
+        self.event(tx, parent, "requeued", &format!("sph job {child} ended"))
             .await
     }
 }

@@ -66,7 +66,7 @@ pub fn write(
             if let Some(s) = r.impact() {
                 let analysis = serde_json::to_string(&s.last).ok();
                 rows.push(write_one(dir, stem, "snapshot", tag, |p| {
-                    h5::swift::write_state(p, &s.cfg, &s.state, analysis.as_deref())
+                    h5::swift::write_state(p, &s.sim.cfg, &s.sim.state, analysis.as_deref())
                 })?);
             }
         }

@@ -470,8 +470,8 @@ async fn complete(
                 })?;
                 Some(jobs::ImpactCompletion {
                     outcome,
-                    n_particles_end: stage.state.particles.len() as i64,
-                    steps: stage.state.step as i64,
+                    n_particles_end: stage.sim.state.particles.len() as i64,
+                    steps: stage.sim.state.step as i64,
                     particle_updates: stage.updates,
                     snapshot: rows.into_iter().next().map(|o| (o.path, o.checksum)),
                 })

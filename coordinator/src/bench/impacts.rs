@@ -12,8 +12,6 @@ use anyhow::{Context, Result};
 use model::collision::{setup_pair, setup_relative, CollisionModel, Regime, Resolver, Units};
 use model::impact::outcome::regime_class;
 use model::scene::sph::SphRun;
-use model::sph::eos::TillotsonMaterial;
-use model::sph::setup::ThermalModel;
 use model::units::{G_SI, M_EARTH_KG};
 use std::time::Instant;
 
@@ -50,20 +48,6 @@ impl Default for ImpactArgs {
             v: vec![1.1, 1.5, 2.5],
             angle: vec![30.0, 60.0],
         }
-    }
-}
-
-fn body(mass_earth: f64) -> BodyInput {
-    BodyInput {
-        mass_earth,
-        core_fraction: 0.3,
-        core: TillotsonMaterial::Iron,
-        mantle: TillotsonMaterial::Dunite,
-        t_core: 1800.0,
-        t_mantle: 1500.0,
-        thermal: ThermalModel::ConstantU,
-        envelope_fraction: 0.0,
-        t_envelope: 2000.0,
     }
 }
 
@@ -113,8 +97,8 @@ pub fn run(opts: &BenchOptions, args: &ImpactArgs) -> Result<()> {
             for &angle in &args.angle {
                 let scene = ImpactScene {
                     kind: "sph".into(),
-                    target: body(args.target),
-                    impactor: body(args.target * gamma),
+                    target: BodyInput::new(args.target, 0.3),
+                    impactor: BodyInput::new(args.target * gamma, 0.3),
                     n_particles,
                     v_over_vesc: v,
                     angle_deg: angle,
@@ -151,7 +135,7 @@ pub fn run(opts: &BenchOptions, args: &ImpactArgs) -> Result<()> {
                     sph_slr: out.second.as_ref().map_or(0.0, |r| r.mass),
                     disc: out.disc_mass,
                     escaping: out.escaping_mass,
-                    steps: s.state.step,
+                    steps: s.sim.state.step,
                     wall_s,
                     cpu_s,
                     updates_per_s: s.updates / wall_s.max(1e-9),

@@ -310,15 +310,8 @@ const ANGLE_DEG: f64 = 45.0;
 
 fn body_input(mass_earth: f64) -> BodyInput {
     BodyInput {
-        mass_earth,
-        core_fraction: 0.3,
-        core: TillotsonMaterial::Iron,
-        mantle: TillotsonMaterial::Dunite,
-        t_core: 1800.0,
-        t_mantle: 1500.0,
         thermal: ThermalModel::ColdCurve,
-        envelope_fraction: 0.0,
-        t_envelope: 2000.0,
+        ..BodyInput::new(mass_earth, 0.3)
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::outcome::{regime_class, remnant_bodies, SphOutcome};
 use super::{Contact, ImpactRequest, Prediction, Resolution, SphMode, SphNote};
-use crate::nbody::{Body, EventKind};
+use crate::nbody::Body;
 use crate::scene::nbody::{impact_of, Collided, Envelope, EventRecord, NbodyRun, Pending};
 use crate::scene::sph::{BodyInput, SphScene};
 use crate::scene::RunError;
@@ -60,15 +60,10 @@ impl NbodyRun {
                 0.0
             };
             BodyInput {
-                mass_earth: m,
-                core_fraction: policy.core_fraction * (1.0 - f_env),
                 core: policy.core,
                 mantle: policy.mantle,
-                t_core: 1800.0,
-                t_mantle: 1500.0,
-                thermal: Default::default(),
                 envelope_fraction: f_env,
-                t_envelope: 2000.0,
+                ..BodyInput::new(m, policy.core_fraction * (1.0 - f_env))
             }
         };
         let table = toml::Table::try_from(serde_json::json!({
@@ -198,7 +193,6 @@ impl NbodyRun {
                 });
             }
         }
-        debug_assert_eq!(record.kind, EventKind::Collision);
         self.events.push(record);
         Ok(())
     }

@@ -7,7 +7,7 @@ use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
 use crate::scene::sph::{ImpactStage, SphScene};
 use crate::sph::analysis::Remnant;
 use crate::sph::orbit::ImpactStart;
-use crate::sph::setup::envelope_gas;
+use crate::sph::setup::envelope_gas_id;
 use crate::units::{AU_M, AU_PER_YR_M_S, G_SI, M_EARTH_KG};
 use serde::{Deserialize, Serialize};
 
@@ -131,7 +131,7 @@ impl SphOutcome {
     pub fn from_analysis(scene: &SphScene, stage: &ImpactStage) -> SphOutcome {
         let a = &stage.last;
         let core_ids = [scene.target.core.swift_id(), scene.impactor.core.swift_id()];
-        let gas_id = envelope_gas().build().map(|e| e.swift_id()).unwrap_or(0);
+        let gas_id = envelope_gas_id();
         let largest = remnant(&a.largest, &core_ids, gas_id);
         let second =
             (a.second.n >= MIN_REMNANT_PARTICLES).then(|| remnant(&a.second, &core_ids, gas_id));
@@ -142,7 +142,7 @@ impl SphOutcome {
             debris: (m_t + m_i - kept).max(0.0),
             disc_mass: a.largest.disc_mass / M_EARTH_KG,
             escaping_mass: a.escaping_mass / M_EARTH_KG,
-            time_after_contact_h: (stage.state.t + stage.start.t0) / 3600.0,
+            time_after_contact_h: (stage.sim.state.t + stage.start.t0) / 3600.0,
             largest,
             second,
             m_target: m_t,

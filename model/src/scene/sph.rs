@@ -65,6 +65,24 @@ pub struct BodyInput {
     pub t_envelope: f64,
 }
 
+impl BodyInput {
+    /// A bare iron/dunite body of `mass_earth` M⊕ with core mass fraction `core_fraction`,
+    /// every other key at the scene file's default.
+    pub fn new(mass_earth: f64, core_fraction: f64) -> BodyInput {
+        BodyInput {
+            mass_earth,
+            core_fraction,
+            core: iron(),
+            mantle: dunite(),
+            t_core: t_core(),
+            t_mantle: t_mantle(),
+            thermal: ThermalModel::default(),
+            envelope_fraction: 0.0,
+            t_envelope: t_envelope(),
+        }
+    }
+}
+
 fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
@@ -121,10 +139,6 @@ pub struct SphScene {
     pub remove_beyond_radii: f64,
 }
 
-fn bad(field: &str, value: impl std::fmt::Display, allowed: &str) -> SceneError {
-    SceneError::invalid(field, value, allowed)
-}
-
 /// An SPH set-up error as a scene error on `prefix.field`.
 fn located(prefix: &str, e: SphError) -> SceneError {
     let key = |f: &str| {
@@ -167,12 +181,16 @@ impl SphScene {
 
     fn validate(&self) -> Result<(), SceneError> {
         if self.kind != "sph" {
-            return Err(bad("kind", format!("{:?}", self.kind), "\"sph\""));
+            return Err(SceneError::invalid(
+                "kind",
+                format!("{:?}", self.kind),
+                "\"sph\"",
+            ));
         }
         for (name, b) in [("target", &self.target), ("impactor", &self.impactor)] {
             if !(b.mass_earth > 1e-6 && b.mass_earth <= 1e3) {
-                return Err(bad(
-                    &format!("{name}.mass_earth"),
+                return Err(SceneError::invalid(
+                    format!("{name}.mass_earth"),
                     b.mass_earth,
                     "1e-6 < m <= 1000",
                 ));
@@ -182,30 +200,42 @@ impl SphScene {
                 .map_err(|e| located(name, e))?;
         }
         if self.impactor.mass_earth > self.target.mass_earth {
-            return Err(bad(
+            return Err(SceneError::invalid(
                 "impactor.mass_earth",
                 self.impactor.mass_earth,
-                &format!("<= target.mass_earth = {}", self.target.mass_earth),
+                format!("<= target.mass_earth = {}", self.target.mass_earth),
             ));
         }
         if !(200..=20_000_000).contains(&self.n_particles) {
-            return Err(bad("n_particles", self.n_particles, "200 ..= 2e7"));
+            return Err(SceneError::invalid(
+                "n_particles",
+                self.n_particles,
+                "200 ..= 2e7",
+            ));
         }
         self.geometry(1.0, 1.0)
             .validate()
             .map_err(|e| located("", e))?;
         if !(self.duration_h > 0.0 && self.duration_h <= 1000.0) {
-            return Err(bad("duration_h", self.duration_h, "0 < d <= 1000"));
+            return Err(SceneError::invalid(
+                "duration_h",
+                self.duration_h,
+                "0 < d <= 1000",
+            ));
         }
         if !(self.output_every_h > 0.0 && self.output_every_h <= self.duration_h) {
-            return Err(bad(
+            return Err(SceneError::invalid(
                 "output_every_h",
                 self.output_every_h,
                 "0 < o <= duration_h",
             ));
         }
         if self.remove_beyond_radii.is_nan() || self.remove_beyond_radii < 2.0 {
-            return Err(bad("remove_beyond_radii", self.remove_beyond_radii, ">= 2"));
+            return Err(SceneError::invalid(
+                "remove_beyond_radii",
+                self.remove_beyond_radii,
+                ">= 2",
+            ));
         }
         Ok(())
     }
@@ -267,13 +297,11 @@ impl SphScene {
     }
 }
 
-/// The impact stage of a run: configuration, state and bookkeeping, all serialisable.
+/// The impact stage of a run: the simulation (SI) and bookkeeping, all serialisable.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ImpactStage {
-    /// Simulation configuration.
-    pub cfg: SimConfig,
-    /// Simulation state (SI).
-    pub state: SimState,
+    /// The simulation: configuration and state.
+    pub sim: Sim,
     /// The start geometry (barycentric, SI).
     pub start: ImpactStart,
     /// Particles with id below this come from the target.
@@ -336,8 +364,7 @@ impl SphRun {
             bodies: Vec::new(),
             impact: Some(Box::new(ImpactStage {
                 t_end: end_time(scene, &start),
-                cfg: sim.cfg,
-                state: sim.state,
+                sim,
                 start,
                 n_target,
                 k_out,
@@ -355,7 +382,9 @@ impl SphRun {
 
     /// True once the end time is reached.
     pub fn done(&self) -> bool {
-        self.impact.as_ref().is_some_and(|s| s.state.t >= s.t_end)
+        self.impact
+            .as_ref()
+            .is_some_and(|s| s.sim.state.t >= s.t_end)
     }
 
     /// One unit of work: relax a body, assemble the impact, or take one SPH step. Returns the
@@ -371,13 +400,12 @@ impl SphRun {
             }
             return Ok(None);
         };
-        if stage.state.t >= stage.t_end {
+        if stage.sim.state.t >= stage.t_end {
             return Ok(None);
         }
         let every = self.scene.output_every_h * 3600.0;
         let next = ((stage.k_out + 1) as f64 * every).min(stage.t_end);
-        let mut sim =
-            Sim::resume(stage.cfg.clone(), std::mem::take(&mut stage.state)).map_err(sph_err)?;
+        let sim = &mut stage.sim;
         let n = sim.state.particles.len() as f64;
         let e0 = sim.state.evaluations;
         sim.step(next);
@@ -385,7 +413,7 @@ impl SphRun {
         let mut out = None;
         if sim.state.t >= next {
             stage.k_out += 1;
-            let a = analysis_of(&sim, stage.n_target);
+            let a = analysis_of(sim, stage.n_target);
             let keep = escaping_mask(
                 &sim.state.particles,
                 &a,
@@ -400,7 +428,6 @@ impl SphRun {
             stage.last = a.clone();
             out = Some(a);
         }
-        stage.state = sim.state;
         Ok(out)
     }
 
@@ -419,9 +446,9 @@ impl SphRun {
     pub fn progress(&self) -> Progress {
         match &self.impact {
             Some(s) => Progress {
-                t: s.state.t / YEAR_S,
+                t: s.sim.state.t / YEAR_S,
                 t_end: s.t_end / YEAR_S,
-                done: s.state.t >= s.t_end,
+                done: s.sim.state.t >= s.t_end,
             },
             None => Progress {
                 t: 0.0,
@@ -445,8 +472,8 @@ impl SphRun {
         let a = &s.last;
         serde_json::json!({
             "kind": "sph",
-            "t_s": s.state.t,
-            "n_particles": s.state.particles.len(),
+            "t_s": s.sim.state.t,
+            "n_particles": s.sim.state.particles.len(),
             "largest_mass_earth": a.largest.mass / M_EARTH_KG,
             "second_mass_earth": a.second.mass / M_EARTH_KG,
             "escaping_mass_earth": a.escaping_mass / M_EARTH_KG,
@@ -454,8 +481,8 @@ impl SphRun {
             "analysis": a,
             "outcome": self.outcome(),
             "work": {
-                "steps": s.state.step,
-                "evaluations": s.state.evaluations,
+                "steps": s.sim.state.step,
+                "evaluations": s.sim.state.evaluations,
                 "particle_updates": s.updates,
                 "removed": s.removed,
             },
@@ -512,8 +539,7 @@ fn assemble(scene: &SphScene, bodies: &[Relaxed]) -> Result<ImpactStage, RunErro
     let last = analysis_of(&sim, n_tar);
     Ok(ImpactStage {
         t_end: end_time(scene, &st),
-        cfg: sim.cfg,
-        state: sim.state,
+        sim,
         start: st,
         n_target: n_tar,
         k_out: 0,

@@ -70,7 +70,9 @@ pub struct SimState {
     pub prev: Previous,
 }
 
-/// A simulation: configuration, EOS table and state.
+/// A simulation: configuration, EOS table and state. It serialises as its configuration and
+/// state (the EOS table is rebuilt from the configuration), so a saved simulation resumes
+/// bit-identically.
 #[derive(Debug)]
 pub struct Sim {
     /// Configuration.
@@ -79,6 +81,45 @@ pub struct Sim {
     pub eos: EosTable,
     /// State.
     pub state: SimState,
+}
+
+#[derive(Serialize)]
+struct SimRef<'a> {
+    cfg: &'a SimConfig,
+    state: &'a SimState,
+}
+
+#[derive(Deserialize)]
+struct SimData {
+    cfg: SimConfig,
+    state: SimState,
+}
+
+impl Serialize for Sim {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        SimRef {
+            cfg: &self.cfg,
+            state: &self.state,
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Sim {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let data = SimData::deserialize(d)?;
+        Sim::resume(data.cfg, data.state).map_err(serde::de::Error::custom)
+    }
+}
+
+impl Clone for Sim {
+    fn clone(&self) -> Self {
+        Sim {
+            cfg: self.cfg.clone(),
+            eos: EosTable::new(&self.cfg.materials).expect("the table was built from this config"),
+            state: self.state.clone(),
+        }
+    }
 }
 
 impl Sim {

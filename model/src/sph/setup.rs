@@ -284,7 +284,8 @@ impl Layer {
     }
 }
 
-fn envelope_gas_id() -> u32 {
+/// SWIFT id of the envelope gas.
+pub fn envelope_gas_id() -> u32 {
     IdealGas {
         gamma: ENVELOPE_GAMMA,
     }
