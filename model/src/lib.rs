@@ -18,3 +18,4 @@ pub mod scene;
 pub mod sph;
 pub mod system;
 pub mod units;
+pub mod validation;

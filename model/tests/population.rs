@@ -247,7 +247,7 @@ fn a_system_depends_only_on_seed_and_index() {
     );
     assert!(matches!(
         small.sample(10),
-        Err(SpecError::Invalid { ref field, .. }) if field == "system index"
+        Err(SpecError::Invalid(ref e)) if e.field == "system index"
     ));
     // Embryos are drawn last: changing their number leaves the disc draw alone.
     let mut fewer = spec(10);

@@ -1,7 +1,7 @@
 //! The `[sph]` policy of a population spec or formation scene: which collisions go to SPH.
 
-use crate::scene::SceneError;
 use crate::sph::eos::TillotsonMaterial;
+use crate::validation::{check, Invalid};
 use serde::{Deserialize, Serialize};
 
 /// What a qualifying collision does.
@@ -104,9 +104,9 @@ impl Default for SphPolicy {
 
 impl SphPolicy {
     /// Checks every value; errors name `sph.<field>`, the value and the allowed range.
-    pub fn validate(&self) -> Result<(), SceneError> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         let f = |name: &str, v: f64, ok: bool, allowed: &str| {
-            crate::scene::check(&format!("sph.{name}"), v, ok, allowed)
+            check(&format!("sph.{name}"), v, ok, allowed)
         };
         f(
             "min_total_mass",
@@ -127,11 +127,7 @@ impl SphPolicy {
             "[0, 0.5)",
         )?;
         if !(200..=20_000_000).contains(&self.particles) {
-            return Err(SceneError::invalid(
-                "sph.particles",
-                self.particles,
-                "200 ..= 2e7",
-            ));
+            return Err(Invalid::new("sph.particles", self.particles, "200 ..= 2e7"));
         }
         f(
             "duration",

@@ -17,6 +17,7 @@ pub mod stats;
 use crate::collision::CollisionModel;
 use crate::disc::{Disc, DiscParams};
 use crate::units::{AU_CM, M_EARTH_MSUN, M_SUN_G};
+use crate::validation::Invalid;
 use andrews::AndrewsDisc;
 use calibration::{Clamp, Curve};
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -33,12 +34,8 @@ pub enum SpecError {
     #[error("population: {0}")]
     Parse(String),
     /// A value outside its allowed range.
-    #[error("population: invalid `{field}` = {value} (allowed: {allowed})")]
-    Invalid {
-        field: String,
-        value: String,
-        allowed: String,
-    },
+    #[error("population: {0}")]
+    Invalid(#[from] Invalid),
     /// The rejection sampler gave up (see docs/decisions.md § Population).
     #[error(
         "population: system {system}: placed {placed} of {wanted} embryos in {attempts} draws"
@@ -52,19 +49,11 @@ pub enum SpecError {
 }
 
 fn invalid(field: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> SpecError {
-    SpecError::Invalid {
-        field: field.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
+    SpecError::Invalid(Invalid::new(field, value, allowed))
 }
 
 fn check(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), SpecError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(invalid(field, value, allowed))
-    }
+    Ok(crate::validation::check(field, value, ok, allowed)?)
 }
 
 /// Which parts of the formation model run (all on by default). The sampler does not read

@@ -11,6 +11,7 @@ pub mod nbody;
 pub mod planet;
 pub mod sph;
 
+use crate::validation::Invalid;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -21,12 +22,8 @@ pub enum SceneError {
     #[error("scene: {0}")]
     Parse(String),
     /// A value outside its allowed range.
-    #[error("scene: invalid `{field}` = {value} (allowed: {allowed})")]
-    Invalid {
-        field: String,
-        value: String,
-        allowed: String,
-    },
+    #[error("scene: {0}")]
+    Invalid(#[from] Invalid),
 }
 
 impl SceneError {
@@ -36,11 +33,7 @@ impl SceneError {
         value: impl std::fmt::Display,
         allowed: impl Into<String>,
     ) -> Self {
-        SceneError::Invalid {
-            field: field.into(),
-            value: value.to_string(),
-            allowed: allowed.into(),
-        }
+        SceneError::Invalid(Invalid::new(field, value, allowed))
     }
 }
 
@@ -239,11 +232,7 @@ impl SceneRun {
 
 /// `Ok` when `ok` holds and `value` is finite, else the [`SceneError`] naming `field`.
 pub(crate) fn check(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), SceneError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(SceneError::invalid(field, value, allowed))
-    }
+    Ok(crate::validation::check(field, value, ok, allowed)?)
 }
 
 /// Deserialize a TOML table into `T`, mapping serde's message into a [`SceneError`]. A type
