@@ -119,6 +119,6 @@ fn physics_toggles_and_the_default_end_reach_the_config() {
     };
     assert_eq!(
         f.config().unwrap().physics,
-        model::population::Physics::default()
+        model::system::Physics::default()
     );
 }

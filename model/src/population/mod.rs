@@ -16,6 +16,7 @@ pub mod stats;
 
 use crate::collision::CollisionModel;
 use crate::disc::{Disc, DiscParams};
+use crate::system::Physics;
 use crate::units::{AU_CM, M_EARTH_MSUN, M_SUN_G};
 use crate::validation::Invalid;
 use andrews::AndrewsDisc;
@@ -54,35 +55,6 @@ fn invalid(field: &str, value: impl std::fmt::Display, allowed: impl Into<String
 
 fn check(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), SpecError> {
     Ok(crate::validation::check(field, value, ok, allowed)?)
-}
-
-/// Which parts of the formation model run (all on by default). The sampler does not read
-/// them; the formation driver does.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Physics {
-    /// Type I/II migration (τ_a in the N-body).
-    pub migration: bool,
-    /// Eccentricity and inclination damping by the gas (τ_e, τ_i).
-    pub damping: bool,
-    /// Planetesimal accretion onto the cores.
-    pub solid_accretion: bool,
-    /// Envelope structure and gas accretion.
-    pub gas_accretion: bool,
-    /// Collision detection between bodies (off: bodies pass through each other).
-    pub collisions: bool,
-}
-
-impl Default for Physics {
-    fn default() -> Self {
-        Physics {
-            migration: true,
-            damping: true,
-            solid_accretion: true,
-            gas_accretion: true,
-            collisions: true,
-        }
-    }
 }
 
 /// The star, fixed per population.

@@ -15,6 +15,7 @@
 //! steps), and its whole state serialises, so a resumed run is bit-identical.
 
 pub mod budget;
+mod physics;
 pub mod steps;
 #[cfg(test)]
 mod tests;
@@ -42,7 +43,7 @@ use tracks::Tracks;
 
 /// Which parts run: the population spec's toggles, one type for both (a part switched off is
 /// never built or evaluated).
-pub use crate::population::Physics;
+pub use physics::Physics;
 
 /// Default N-body continuation after disc dispersal, yr: none. The thesis' formation model
 /// follows a system until the gas disc's mass falls below 1e-6 M_sun and stops there (seed
