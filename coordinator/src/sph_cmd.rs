@@ -11,8 +11,9 @@
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use jobs::h5::swift;
-use model::scene::sph::SphRun;
-pub use model::scene::sph::{BodyInput, SphScene as ImpactScene};
+use model::impact::sph_run::SphRun;
+pub use model::impact::sph_run::{BodyInput, SphScene as ImpactScene};
+use model::scene::SceneKind;
 use model::sph::analysis::Analysis;
 use model::sph::setup::{build_body, BodySpec, Relaxed};
 use model::units::{G_SI, M_EARTH_KG};
@@ -185,7 +186,7 @@ pub fn run_scene_observed(
         run.step()?; // assemble the impact
         run
     };
-    fn stage(run: &SphRun) -> &model::scene::sph::ImpactStage {
+    fn stage(run: &SphRun) -> &model::impact::sph_run::ImpactStage {
         run.impact().expect("assembled above")
     }
     let (t_start, t_end, evals0, updates0) = {
@@ -259,7 +260,7 @@ pub fn run_scene_observed(
         removed: s.removed as usize,
         stop,
     };
-    let mut v = run.result();
+    let mut v = serde_json::to_value(run.result())?;
     v["stats"] = serde_json::to_value(&stats)?;
     Ok(v)
 }

@@ -2,7 +2,7 @@
 //! the `planets`, `collisions` and outcome columns of a finished formation run (schema v3).
 //! Units follow `migrations/*/0003_formation.sql`: M⊕, AU, degrees, years.
 
-use serde_json::Value;
+use model::system::FormationResult;
 use sqlx::{Any, Transaction};
 
 use crate::error::StoreError;
@@ -105,118 +105,68 @@ pub struct FormationRows {
     pub collisions: Vec<CollisionRow>,
 }
 
-fn num(v: &Value, key: &str) -> Result<f64, StoreError> {
-    v.get(key)
-        .and_then(Value::as_f64)
-        .ok_or_else(|| bad(key, v))
-}
-
-fn text(v: &Value, key: &str) -> Result<String, StoreError> {
-    match v.get(key) {
-        Some(Value::String(s)) => Ok(s.clone()),
-        _ => Err(bad(key, v)),
-    }
-}
-
-fn bad(key: &str, v: &Value) -> StoreError {
-    let mut shown = v.to_string();
-    shown.truncate(200);
-    StoreError::Invalid {
-        field: "formation result",
-        value: format!("`{key}` missing or mistyped in {shown}"),
-        allowed: "the result object of model::system::SystemRun::result",
-    }
-}
-
 impl FormationRows {
-    /// The rows of a formation result (`result.kind == "formation"`); `None` for other kinds.
-    /// Angles in the result are radians; they are stored in degrees.
-    pub fn from_result(result: &Value) -> Result<Option<FormationRows>, StoreError> {
-        if result.get("kind").and_then(Value::as_str) != Some("formation") {
-            return Ok(None);
-        }
-        let list = |key: &str| -> Result<&Vec<Value>, StoreError> {
-            result
-                .get(key)
-                .and_then(Value::as_array)
-                .ok_or_else(|| bad(key, result))
-        };
-        let planets = list("planets")?
+    /// The rows of a formation result. Angles in the result are radians; they are stored in
+    /// degrees.
+    pub fn from_result(r: &FormationResult) -> FormationRows {
+        let planets = r
+            .planets
             .iter()
-            .map(|p| {
-                Ok(PlanetRow {
-                    name: text(p, "name")?,
-                    t_formed: num(p, "t_formed")?,
-                    t_last: num(p, "t")?,
-                    m_core: num(p, "m_core")?,
-                    m_env: num(p, "m_env")?,
-                    a: num(p, "a")?,
-                    e: num(p, "e")?,
-                    inc: num(p, "inc")?.to_degrees(),
-                    radius: num(p, "radius")?,
-                    phase: text(p, "phase")?,
-                    fate: text(p, "fate")?,
-                    from_collision: p.get("from_collision").and_then(Value::as_i64),
-                })
+            .map(|p| PlanetRow {
+                name: p.name.clone(),
+                t_formed: p.t_formed,
+                t_last: p.t,
+                m_core: p.m_core,
+                m_env: p.m_env,
+                a: p.a,
+                e: p.e,
+                inc: p.inc.to_degrees(),
+                radius: p.radius,
+                phase: p.phase.name().into(),
+                fate: p.fate.name().into(),
+                from_collision: p.from_collision.map(|k| k as i64),
             })
-            .collect::<Result<Vec<_>, StoreError>>()?;
-        let collisions = list("collisions")?
+            .collect();
+        let collisions = r
+            .collisions
             .iter()
             .map(|c| {
-                let sph_text = |k: &str| {
-                    c.get("sph")
-                        .and_then(|n| n.get(k))
-                        .and_then(Value::as_str)
-                        .map(str::to_string)
-                };
-                Ok(CollisionRow {
-                    t: num(c, "t")?,
-                    target: text(c, "target")?,
-                    impactor: text(c, "impactor")?,
-                    m_target: num(c, "m_target")?,
-                    m_impactor: num(c, "m_impactor")?,
-                    v_ratio: c.get("v_ratio").and_then(Value::as_f64),
-                    angle: c.get("angle").and_then(Value::as_f64),
-                    regime: text(c, "regime")?,
-                    remnants: c
-                        .get("remnant_masses")
-                        .and_then(Value::as_array)
-                        .map(|a| a.iter().filter_map(Value::as_f64).collect())
-                        .unwrap_or_default(),
-                    debris: num(c, "debris")?,
-                    envelope_lost: num(c, "envelope_lost")?,
-                    model: if sph_text("decision").as_deref() == Some("resolved") {
+                let decision = c.sph.as_ref().map(|n| n.decision.clone());
+                CollisionRow {
+                    t: c.t,
+                    target: c.target.clone(),
+                    impactor: c.impactor.clone(),
+                    m_target: c.m_target,
+                    m_impactor: c.m_impactor,
+                    v_ratio: c.v_ratio,
+                    angle: c.angle,
+                    regime: c.regime.clone(),
+                    remnants: c.remnant_masses.clone(),
+                    debris: c.debris,
+                    envelope_lost: c.envelope_lost,
+                    model: if decision.as_deref() == Some("resolved") {
                         "sph".into()
                     } else {
-                        text(c, "model")?
+                        c.model.name().into()
                     },
-                    sph_decision: sph_text("decision"),
-                    sph_reason: sph_text("reason"),
-                    sph_key: c
-                        .get("sph")
-                        .and_then(|n| n.get("key"))
-                        .and_then(Value::as_i64),
-                })
+                    sph_decision: decision,
+                    sph_reason: c.sph.as_ref().map(|n| n.reason.clone()),
+                    sph_key: c.sph.as_ref().and_then(|n| n.key).map(|k| k as i64),
+                }
             })
-            .collect::<Result<Vec<_>, StoreError>>()?;
-        Ok(Some(FormationRows {
-            t_end: num(result, "t")?,
-            end_reason: result
-                .get("end_reason")
-                .and_then(Value::as_str)
-                .map(str::to_string),
-            disc_lifetime: result.get("disc_lifetime").and_then(Value::as_f64),
-            budget_error: result
-                .get("budget")
-                .and_then(|b| b.get("relative_error"))
-                .and_then(Value::as_f64),
-            skips: result
-                .get("skips")
-                .map(Value::to_string)
-                .unwrap_or_default(),
+            .collect();
+        FormationRows {
+            t_end: r.t,
+            end_reason: r.end_reason.clone(),
+            disc_lifetime: r.disc_lifetime,
+            budget_error: Some(r.budget.relative_error).filter(|x| x.is_finite()),
+            // As stored before the typed result: the skips object's JSON, keys sorted.
+            skips: serde_json::to_value(&r.skips)
+                .expect("skips serialise")
+                .to_string(),
             planets,
             collisions,
-        }))
+        }
     }
 
     fn count_fate(&self, fate: &str) -> i64 {
@@ -315,44 +265,47 @@ impl FormationRows {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use serde_json::json;
+    use model::scene::{RunKind, Scene, SceneRun};
+
+    /// Two embryos on crossing orbits that collide within 0.05 yr.
+    fn crossing_result() -> FormationResult {
+        let scene =
+            Scene::from_toml_str(include_str!("../../tests/scenes/crossing-embryos.toml")).unwrap();
+        let mut run = scene.start();
+        while !run.advance(100_000).unwrap().done {}
+        let SceneRun::Formation(f) = &run else {
+            panic!("a formation scene starts a formation run")
+        };
+        // The stored JSON reads back into the same type, every value equal.
+        let back: FormationResult = serde_json::from_value(run.result()).unwrap();
+        assert_eq!(back, f.result());
+        back
+    }
 
     #[test]
-    fn formation_result_rows_convert_angles_and_read_optional_fields() {
-        let r = json!({
-            "kind": "formation", "t": 1.0e4, "end_reason": "t_end", "disc_lifetime": null,
-            "budget": {"relative_error": 1e-16}, "skips": {"after_dispersal": 0},
-            "planets": [
-                {"name": "e1", "t_formed": 0.0, "t": 1.0e4, "m_core": 2.0, "m_env": 0.5,
-                 "a": 3.0, "e": 0.01, "inc": std::f64::consts::FRAC_PI_2, "radius": 9000.0,
-                 "phase": "attached", "fate": "survived", "from_collision": 0},
-                {"name": "e2", "t_formed": 0.0, "t": 50.0, "m_core": 1.0, "m_env": 0.0,
-                 "a": 3.1, "e": 0.02, "inc": 0.0, "radius": 7000.0,
-                 "phase": "solid", "fate": "merged", "from_collision": null}
-            ],
-            "collisions": [
-                {"t": 50.0, "target": "e1", "impactor": "e2", "m_target": 1.5, "m_impactor": 1.0,
-                 "v_ratio": 1.2, "angle": 45.0, "regime": "partial_accretion",
-                 "remnant_masses": [2.4], "debris": 0.1, "envelope_lost": 0.0, "model": "ls2012"}
-            ]
-        });
-        let f = FormationRows::from_result(&r).unwrap().unwrap();
-        assert_eq!(f.planets.len(), 2);
-        assert!((f.planets[0].inc - 90.0).abs() < 1e-12);
-        assert_eq!(f.planets[0].from_collision, Some(0));
-        assert_eq!(f.planets[1].from_collision, None);
-        assert_eq!(f.count_fate("survived"), 1);
-        assert_eq!(f.collisions[0].remnants, vec![2.4]);
-        assert_eq!(f.collisions[0].v_ratio, Some(1.2));
-        assert_eq!(f.budget_error, Some(1e-16));
-        assert_eq!(f.end_reason.as_deref(), Some("t_end"));
-        // Other result kinds have no formation rows; a broken formation result is an error.
-        assert!(FormationRows::from_result(&json!({"t": 1.0}))
-            .unwrap()
-            .is_none());
-        let mut broken = r.clone();
-        broken["planets"][0]["m_core"] = json!("x");
-        let e = FormationRows::from_result(&broken).unwrap_err().to_string();
-        assert!(e.contains("m_core"), "{e}");
+    fn formation_result_rows_convert_angles_and_keep_every_body_and_collision() {
+        let r = crossing_result();
+        let f = FormationRows::from_result(&r);
+        assert_eq!(f.planets.len(), r.planets.len());
+        assert!(!r.collisions.is_empty());
+        assert_eq!(f.collisions.len(), r.collisions.len());
+        for (row, p) in f.planets.iter().zip(&r.planets) {
+            assert_eq!(row.inc, p.inc.to_degrees());
+            assert_eq!(row.fate, p.fate.name());
+            assert_eq!(row.from_collision, p.from_collision.map(|k| k as i64));
+        }
+        let c = &r.collisions[0];
+        assert_eq!(f.collisions[0].remnants, c.remnant_masses);
+        assert_eq!(f.collisions[0].v_ratio, c.v_ratio);
+        assert_eq!(f.collisions[0].model, c.model.name());
+        assert_eq!(f.budget_error, Some(r.budget.relative_error));
+        assert_eq!(f.end_reason, r.end_reason);
+        assert_eq!(
+            f.count_fate("survived"),
+            r.planets
+                .iter()
+                .filter(|p| p.fate.name() == "survived")
+                .count() as i64
+        );
     }
 }

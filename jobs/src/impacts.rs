@@ -7,6 +7,7 @@ use sqlx::{Any, Row, Transaction};
 use crate::error::StoreError;
 use crate::store::{Backend, CheckpointData, Lease, Store};
 use model::impact::{ImpactRequest, SphOutcome};
+use model::scene::SceneKind;
 
 /// What [`Store::queue_impact`] did.
 #[derive(Clone, Debug, PartialEq, Eq)]

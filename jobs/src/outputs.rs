@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use model::scene::SceneRun;
+use model::scene::{OutputData, SceneRun};
 
 use crate::checksum::crc32_hex;
 use crate::h5::{self, H5Error};
@@ -50,29 +50,26 @@ pub fn write(
     stem: &str,
     tag: &str,
 ) -> Result<Vec<OutputRow>, OutputError> {
-    let mut rows = Vec::new();
-    match run {
-        SceneRun::Disc(disc) => rows.push(write_one(dir, stem, "profiles", tag, |p| {
-            h5::profiles::write(p, disc.snapshots())
-        })?),
-        SceneRun::Planet(planet) => rows.push(write_one(dir, stem, "track", tag, |p| {
-            h5::track::write(p, planet.track())
-        })?),
-        SceneRun::Formation(f) => rows.push(write_one(dir, stem, "tracks", tag, |p| {
-            let t = f.tracks();
-            h5::formation::write(p, &t.planets, &t.disc)
-        })?),
-        SceneRun::Sph(r) => {
-            if let Some(s) = r.impact() {
-                let analysis = serde_json::to_string(&s.last).ok();
-                rows.push(write_one(dir, stem, "snapshot", tag, |p| {
-                    h5::swift::write_state(p, &s.sim.cfg, &s.sim.state, analysis.as_deref())
-                })?);
+    run.outputs()
+        .into_iter()
+        .map(|o| match o.data {
+            OutputData::DiscProfiles(p) => {
+                write_one(dir, stem, o.name, tag, |f| h5::profiles::write(f, p))
             }
-        }
-        SceneRun::Nbody(_) => {}
-    }
-    Ok(rows)
+            OutputData::PlanetTrack(t) => {
+                write_one(dir, stem, o.name, tag, |f| h5::track::write(f, t))
+            }
+            OutputData::FormationTracks(t) => write_one(dir, stem, o.name, tag, |f| {
+                h5::formation::write(f, &t.planets, &t.disc)
+            }),
+            OutputData::SphSnapshot(s) => {
+                let analysis = serde_json::to_string(&s.last).ok();
+                write_one(dir, stem, o.name, tag, |f| {
+                    h5::swift::write_state(f, &s.sim.cfg, &s.sim.state, analysis.as_deref())
+                })
+            }
+        })
+        .collect()
 }
 
 fn write_one(

@@ -11,7 +11,7 @@ use jobs::{
     AfterFailure, CheckpointData, Claim, Completion, Lease, OpenMode, Queued, Store, StoreError,
 };
 use model::impact::{Resolution, SphMode, SphOutcome};
-use model::scene::{Scene, SceneRun};
+use model::scene::{RunKind, Scene, SceneRun};
 
 use crate::{Args, Control};
 use jobs::sys;
@@ -446,10 +446,10 @@ async fn complete(
 ) -> Result<Outcome> {
     let value = run.result();
     let result = serde_json::to_string(&value)?;
-    let (bodies, events, summary) = jobs::ingest::tables(&value);
-    let formation = match jobs::FormationRows::from_result(&value) {
-        Ok(f) => f,
-        Err(e) => return fail(ctx, lease, &format!("result ingest: {e}")).await,
+    let (bodies, events, summary) = jobs::ingest::tables(run);
+    let formation = match run {
+        SceneRun::Formation(f) => Some(jobs::FormationRows::from_result(&f.result())),
+        _ => None,
     };
     let impact = match run {
         SceneRun::Sph(r) => match (r.outcome(), r.impact()) {

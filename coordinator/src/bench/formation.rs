@@ -281,7 +281,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
                 .collect::<Vec<_>>()
                 .join(", "),
             f.run.steps(),
-            f.run.result()["nbody_steps"],
+            f.run.result().nbody_steps,
             f.run.collisions().len(),
             f.run.budget().relative_error,
             s.after_dispersal,
@@ -307,7 +307,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
         row.extend(components(t).iter().map(|(_, v)| format!("{v:.4}")));
         row.extend([
             f.run.steps().to_string(),
-            f.run.result()["nbody_steps"].to_string(),
+            f.run.result().nbody_steps.to_string(),
             f.run.collisions().len().to_string(),
             survivors.to_string(),
             s.after_dispersal.to_string(),
@@ -409,7 +409,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
                 format!("{:.4}", f.wall),
                 format!("{:.2}", f.cpu),
                 f.run.steps().to_string(),
-                f.run.result()["nbody_steps"].to_string(),
+                f.run.result().nbody_steps.to_string(),
                 f.run.collisions().len().to_string(),
                 f.run
                     .records()

@@ -11,7 +11,7 @@ use crate::sph_cmd::{cached_body, BodyInput, ImpactScene};
 use anyhow::{Context, Result};
 use model::collision::{setup_pair, setup_relative, CollisionModel, Regime, Resolver, Units};
 use model::impact::outcome::regime_class;
-use model::scene::sph::SphRun;
+use model::impact::sph_run::SphRun;
 use model::units::{G_SI, M_EARTH_KG};
 use std::time::Instant;
 

@@ -81,6 +81,17 @@ pub enum CollisionModel {
     Sl2012,
 }
 
+impl CollisionModel {
+    /// The model as written in scenes, results and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            CollisionModel::Merge => "merge",
+            CollisionModel::Ls2012 => "ls2012",
+            CollisionModel::Sl2012 => "sl2012",
+        }
+    }
+}
+
 /// A body entering a collision, in the caller's units and frame (usually heliocentric).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Body {

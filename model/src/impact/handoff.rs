@@ -2,11 +2,11 @@
 //! in resolve mode, parks the run), and an SPH outcome becomes remnant bodies.
 
 use super::outcome::{regime_class, remnant_bodies, SphOutcome};
+use super::sph_run::{BodyInput, SphScene};
 use super::{Contact, ImpactRequest, Prediction, Resolution, SphMode, SphNote};
 use crate::nbody::Body;
+use crate::run::RunError;
 use crate::scene::nbody::{impact_of, Collided, Envelope, EventRecord, NbodyRun, Pending};
-use crate::scene::sph::{BodyInput, SphScene};
-use crate::scene::RunError;
 use crate::units::M_EARTH_MSUN;
 
 /// An envelope needs this many SPH particles to be a layer of its own; a thinner one counts
@@ -66,7 +66,8 @@ impl NbodyRun {
                 ..BodyInput::new(m, policy.core_fraction * (1.0 - f_env))
             }
         };
-        let table = toml::Table::try_from(serde_json::json!({
+        // Through JSON, so that every key the request leaves out takes its serde default.
+        let scene: SphScene = serde_json::from_value(serde_json::json!({
             "kind": "sph",
             "target": input(m_t, env_t, n_t),
             "impactor": input(m_i, env_i, policy.particles as f64 - n_t),
@@ -79,13 +80,13 @@ impl NbodyRun {
             "output_every_h": policy.output_every(),
         }))
         .map_err(|e| RunError::Numerical(format!("sph request: {e}")))?;
-        let scene = match SphScene::from_table(table) {
-            Ok(s) => s,
-            Err(e) => {
-                record.sph = Some(note("not_qualified", format!("no valid SPH scene: {e}")));
-                return Ok(false);
-            }
-        };
+        if let Err(e) = scene.validate() {
+            record.sph = Some(note(
+                "not_qualified",
+                format!("no valid SPH scene: scene: {e}"),
+            ));
+            return Ok(false);
+        }
         // The collision model's outcome of the same contact, on a copy.
         let mut probe = self.clone();
         probe.sph = None;

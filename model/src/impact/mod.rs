@@ -5,14 +5,15 @@
 mod handoff;
 pub mod outcome;
 pub mod policy;
+pub mod sph_run;
 
 pub use handoff::MIN_ENVELOPE_PARTICLES;
 
 pub use outcome::{RemnantOutcome, SphOutcome};
 pub use policy::{SphMode, SphPolicy};
 
-use crate::scene::sph::SphScene;
 use serde::{Deserialize, Serialize};
+use sph_run::SphScene;
 
 /// The relative state of a colliding pair at contact, in the N-body frame (AU, AU yr⁻¹, M_sun).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

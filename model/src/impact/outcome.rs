@@ -1,10 +1,10 @@
 //! An SPH result in formation terms: remnant masses, compositions and spins, the outcome's
 //! regime, and the remnants' states carried from the SPH frame into the N-body frame.
 
+use super::sph_run::{ImpactStage, SphScene};
 use super::Contact;
 use crate::collision::Regime;
 use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
-use crate::scene::sph::{ImpactStage, SphScene};
 use crate::sph::analysis::Remnant;
 use crate::sph::orbit::ImpactStart;
 use crate::sph::setup::envelope_gas_id;

@@ -21,6 +21,17 @@ pub enum EventKind {
     Star,
 }
 
+impl EventKind {
+    /// The kind as written in results and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            EventKind::Collision => "collision",
+            EventKind::Ejection => "ejection",
+            EventKind::Star => "star",
+        }
+    }
+}
+
 /// A located event: the integration stops at `t` with the state of that moment.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Event {

@@ -23,8 +23,12 @@
 //! `planetesimal_density` (g cm⁻³); `[output]` `per_decade` (snapshots per decade of time
 //! after 1e3 yr, besides t = 0 and the end) or `times` (yr, increasing).
 
-use super::{from_table, Progress, RunError, SceneError};
-use crate::disc::{check, Disc, DiscParams, Forcing, ParamError, Profile, Taken, ThermalMode};
+use super::{from_table, opt, Output, OutputData, RunKind, SceneError, SceneKind};
+use crate::disc::{
+    check, Disc, DiscParams, Forcing, MassBudget, ParamError, Profile, SolidsBudget, Taken,
+    ThermalMode,
+};
+use crate::run::{Progress, RunError};
 use serde::{Deserialize, Serialize};
 
 impl From<ParamError> for SceneError {
@@ -99,26 +103,7 @@ pub struct DiscScene {
     pub output_times: Vec<f64>,
 }
 
-/// Parses and validates a disc scene from TOML text. Nothing runs on error.
-pub fn from_toml_str(text: &str) -> Result<DiscScene, SceneError> {
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| SceneError::Parse(e.message().to_string()))?;
-    DiscScene::from_table(table)
-}
-
-/// Builds the initial run of a scene (the t = 0 snapshot is taken on the first advance).
-pub fn start(scene: &DiscScene) -> DiscRun {
-    scene.start()
-}
-
 impl DiscScene {
-    /// Parses and validates a disc scene from a TOML table.
-    pub fn from_table(table: toml::Table) -> Result<DiscScene, SceneError> {
-        let raw: SceneToml = from_table(table)?;
-        from_raw(raw)
-    }
-
     /// The same scene with other disc parameters, validated.
     pub fn with_params(&self, params: DiscParams) -> Result<DiscScene, SceneError> {
         params.validate()?;
@@ -127,9 +112,24 @@ impl DiscScene {
             ..self.clone()
         })
     }
+}
+
+impl SceneKind for DiscScene {
+    const KIND: &'static str = "disc";
+    type Run = DiscRun;
+
+    /// Parses and validates a disc scene from a TOML table.
+    fn from_table(table: toml::Table) -> Result<DiscScene, SceneError> {
+        let raw: SceneToml = from_table(table)?;
+        from_raw(raw)
+    }
+
+    fn t_end(&self) -> f64 {
+        self.t_end
+    }
 
     /// Builds the initial run (the t = 0 snapshot is taken on the first advance).
-    pub fn start(&self) -> DiscRun {
+    fn start(&self) -> DiscRun {
         // Parameters were validated by from_table / with_params.
         let disc = Disc::new(self.params.clone()).expect("DiscScene parameters are validated");
         DiscRun {
@@ -141,8 +141,8 @@ impl DiscScene {
         }
     }
 
-    /// The scene as TOML text; [`from_toml_str`] of it gives back an equal scene.
-    pub fn to_toml_string(&self) -> String {
+    /// The scene as TOML text; [`Scene::from_toml_str`] of it gives back an equal scene.
+    fn to_toml_string(&self) -> String {
         let (star, disc) = tables(&self.params);
         let raw = SceneToml {
             kind: Some("disc".into()),
@@ -346,9 +346,60 @@ pub struct DiscRun {
 }
 
 impl DiscRun {
+    /// True once the run has finished.
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The disc state.
+    pub fn disc(&self) -> &Disc {
+        &self.disc
+    }
+
+    /// The scene being run.
+    pub fn scene(&self) -> &DiscScene {
+        &self.scene
+    }
+
+    /// Σ_g, Σ_s (and T_mid) snapshots taken so far.
+    pub fn snapshots(&self) -> &[Profile] {
+        &self.snapshots
+    }
+}
+
+/// The result of a disc run: the disc's lifetime, both mass budgets and diagnostics.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DiscResult {
+    /// Always "disc".
+    pub kind: String,
+    /// Time of dispersal (M_gas < 1e-6 M_sun), yr; `None` if the disc outlived the run.
+    pub lifetime: Option<f64>,
+    /// Gas budget, M_sun.
+    pub mass_budget: MassBudget,
+    /// |disc + sinks − initial| / initial of the gas budget (`None` when not finite).
+    pub budget_error: Option<f64>,
+    /// Ice line at t = 0, AU (`None`: none inside the grid).
+    pub ice_line: Option<f64>,
+    /// Time reached, yr.
+    pub t: f64,
+    /// True once the run has finished.
+    pub finished: bool,
+    /// Disc steps taken.
+    pub steps: u64,
+    /// Steps that fell back to backward Euler.
+    pub backward_euler_fallbacks: u64,
+    /// Solids budget, M_sun.
+    pub solids_budget: SolidsBudget,
+    /// Number of Σ profiles taken.
+    pub snapshots: usize,
+}
+
+impl RunKind for DiscRun {
+    type Result = DiscResult;
+
     /// Advances by at most `max_steps` disc steps; `done` once t_end is reached or the
     /// disc has dispersed.
-    pub fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
+    fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
         let none = Forcing::default();
         let mut taken = Taken::default();
         let mut steps = 0;
@@ -392,66 +443,70 @@ impl DiscRun {
         })
     }
 
-    /// True once the run has finished.
-    pub fn finished(&self) -> bool {
-        self.finished
-    }
-
-    /// The disc state.
-    pub fn disc(&self) -> &Disc {
-        &self.disc
-    }
-
-    /// The scene being run.
-    pub fn scene(&self) -> &DiscScene {
-        &self.scene
-    }
-
-    /// Σ_g, Σ_s (and T_mid) snapshots taken so far.
-    pub fn snapshots(&self) -> &[Profile] {
-        &self.snapshots
-    }
-
-    /// The issue-5 result object: lifetime (yr or null), mass_budget (M_sun),
-    /// budget_error (relative), ice_line (AU at t = 0 or null), plus diagnostics. Like
-    /// every scene result it is deterministic: `scene run` adds `wall_seconds`.
-    pub fn result(&self) -> serde_json::Value {
-        let b = self.disc.budget();
-        let s = self.disc.solids_budget();
+    /// Lifetime (yr or null), mass budget (M_sun), budget error (relative), ice line (AU at
+    /// t = 0 or null), plus diagnostics.
+    fn result(&self) -> DiscResult {
         let (steps, fallbacks) = self.disc.step_counts();
-        serde_json::json!({
-            "kind": "disc",
-            "lifetime": self.disc.lifetime(),
-            "mass_budget": {
-                "initial": b.initial,
-                "disc": b.disc,
-                "accreted_by_star": b.accreted_by_star,
-                "photoevaporated": b.photoevaporated,
-                "accreted_by_planets": b.accreted_by_planets,
-                "outflow_outer_edge": b.outflow_outer_edge,
-                "photoevaporated_external": b.photoevaporated_external,
-                "photoevaporated_internal": b.photoevaporated_internal,
-            },
-            "budget_error": b.relative_error(),
-            "ice_line": self.disc.ice_line_initial(),
-            "t": self.disc.time(),
-            "finished": self.finished,
-            "steps": steps,
-            "backward_euler_fallbacks": fallbacks,
-            "solids_budget": {
-                "initial": s.initial,
-                "disc": s.disc,
-                "accreted_by_planets": s.accreted_by_planets,
-                "ejected": s.ejected,
-            },
-            "snapshots": self.snapshots.len(),
-        })
+        let budget = self.disc.budget();
+        DiscResult {
+            kind: "disc".into(),
+            lifetime: self.disc.lifetime(),
+            budget_error: Some(budget.relative_error()),
+            mass_budget: budget,
+            ice_line: self.disc.ice_line_initial(),
+            t: self.disc.time(),
+            finished: self.finished,
+            steps,
+            backward_euler_fallbacks: fallbacks,
+            solids_budget: self.disc.solids_budget(),
+            snapshots: self.snapshots.len(),
+        }
+    }
+
+    fn outputs(&self) -> Vec<Output<'_>> {
+        vec![Output {
+            name: "profiles",
+            data: OutputData::DiscProfiles(&self.snapshots),
+        }]
+    }
+
+    fn summary(r: &DiscResult, wall_seconds: f64) -> String {
+        let b = &r.mass_budget;
+        let mut out = format!(
+            "t = {} yr, lifetime = {} yr\nice line at t = 0: {} AU\n",
+            r.t,
+            opt(r.lifetime),
+            opt(r.ice_line)
+        );
+        for (k, v) in [
+            ("initial", b.initial),
+            ("disc", b.disc),
+            ("accreted_by_star", b.accreted_by_star),
+            ("photoevaporated", b.photoevaporated),
+            ("accreted_by_planets", b.accreted_by_planets),
+            ("outflow_outer_edge", b.outflow_outer_edge),
+        ] {
+            out += &format!("{k:<20} {v:>14.6e} M_sun\n");
+        }
+        out += &format!(
+            "budget error = {:.3e}, steps = {}\nwall time = {wall_seconds:.3} s",
+            r.budget_error.unwrap_or(f64::NAN),
+            r.steps
+        );
+        out
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn from_toml_str(text: &str) -> Result<DiscScene, SceneError> {
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| SceneError::Parse(e.message().to_string()))?;
+        DiscScene::from_table(table)
+    }
 
     const EXAMPLE: &str = r#"
 t_end = 2.0e7
@@ -530,9 +585,9 @@ wind_rate = 1e-7
     fn sliced_and_resumed_run_is_bit_identical_to_a_straight_run() {
         let text = EXAMPLE.replace("t_end = 2.0e7", "t_end = 3.0e5");
         let scene = from_toml_str(&text).unwrap();
-        let mut straight = start(&scene);
+        let mut straight = scene.start();
         while !straight.advance(u64::MAX).unwrap().done {}
-        let mut sliced = start(&scene);
+        let mut sliced = scene.start();
         let mut k = 0;
         while !sliced.advance(37).unwrap().done {
             let json = serde_json::to_string(&sliced).unwrap();
@@ -549,9 +604,9 @@ wind_rate = 1e-7
         };
         assert_eq!(strip(&straight), strip(&sliced));
         let res = straight.result();
-        assert_eq!(res["t"], 3.0e5);
-        assert!(res["budget_error"].as_f64().unwrap() < 1e-12);
-        assert!(res["ice_line"].as_f64().unwrap() > 1.0);
+        assert_eq!(res.t, 3.0e5);
+        assert!(res.budget_error.unwrap() < 1e-12);
+        assert!(res.ice_line.unwrap() > 1.0);
         // Snapshots at 0, 1e3, … and exactly at t_end.
         let times: Vec<f64> = straight.snapshots().iter().map(|p| p.t).collect();
         assert_eq!(times[0], 0.0);

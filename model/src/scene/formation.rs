@@ -44,7 +44,7 @@
 //! `max_envelope_fraction`, `particles`, `duration`, `max_jobs`, ...).
 
 use super::disc::{params_with_solids, tables, DiscToml, StarToml};
-use super::{check, from_table, Progress, RunError, SceneError};
+use super::{check, from_table, Output, OutputData, RunKind, SceneError, SceneKind};
 use crate::collision::CollisionModel;
 use crate::impact::{ImpactRequest, Resolution, SphMode, SphPolicy};
 use crate::migration;
@@ -53,8 +53,11 @@ use crate::nbody::hybrid::Hybrid;
 use crate::nbody::ias15::{self, Ias15};
 use crate::nbody::Integrator;
 use crate::planet::growth::Params as GrowthParams;
+use crate::run::{Progress, RunError};
 use crate::system::steps::StepControl;
-use crate::system::{Config, Embryo, NbodyConfig, Physics, SystemRun, DEFAULT_CONTINUATION};
+use crate::system::{
+    Config, Embryo, FormationResult, NbodyConfig, Physics, SystemRun, DEFAULT_CONTINUATION,
+};
 use crate::units::G_AU_MSUN_YR;
 use serde::{Deserialize, Serialize};
 
@@ -134,29 +137,6 @@ pub struct FormationScene {
 }
 
 impl FormationScene {
-    /// Parses and validates a formation scene from a TOML table; nothing runs on error.
-    pub fn from_table(table: toml::Table) -> Result<FormationScene, SceneError> {
-        let raw: SceneToml = from_table(table)?;
-        let scene = FormationScene {
-            raw: canonical(raw)?,
-        };
-        scene.config()?;
-        Ok(scene)
-    }
-
-    /// End time, yr: `t_end`, or without it an estimate (a typical disc lifetime plus the
-    /// continuation; the run itself ends at the actual dispersal).
-    pub fn t_end(&self) -> f64 {
-        self.raw.t_end.unwrap_or(
-            crate::system::LIFETIME_GUESS + self.raw.continuation.unwrap_or(DEFAULT_CONTINUATION),
-        )
-    }
-
-    /// The scene as TOML text (every default written out); parsing it gives an equal scene.
-    pub fn to_toml_string(&self) -> String {
-        toml::to_string(&self.raw).expect("a formation scene always serialises")
-    }
-
     /// The run configuration, validated (embryos inside the disc, no two at one place).
     pub fn config(&self) -> Result<Config, SceneError> {
         let r = &self.raw;
@@ -314,9 +294,37 @@ impl FormationScene {
             embryos,
         })
     }
+}
+
+impl SceneKind for FormationScene {
+    const KIND: &'static str = "formation";
+    type Run = FormationRun;
+
+    /// Parses and validates a formation scene from a TOML table; nothing runs on error.
+    fn from_table(table: toml::Table) -> Result<FormationScene, SceneError> {
+        let raw: SceneToml = from_table(table)?;
+        let scene = FormationScene {
+            raw: canonical(raw)?,
+        };
+        scene.config()?;
+        Ok(scene)
+    }
+
+    /// End time, yr: `t_end`, or without it an estimate (a typical disc lifetime plus the
+    /// continuation; the run itself ends at the actual dispersal).
+    fn t_end(&self) -> f64 {
+        self.raw.t_end.unwrap_or(
+            crate::system::LIFETIME_GUESS + self.raw.continuation.unwrap_or(DEFAULT_CONTINUATION),
+        )
+    }
+
+    /// The scene as TOML text (every default written out); parsing it gives an equal scene.
+    fn to_toml_string(&self) -> String {
+        toml::to_string(&self.raw).expect("a formation scene always serialises")
+    }
 
     /// The initial run.
-    pub fn start(&self) -> FormationRun {
+    fn start(&self) -> FormationRun {
         let config = self.config().expect("validated when parsed");
         FormationRun(SystemRun::new(config).expect("embryos are validated to lie on the disc"))
     }
@@ -408,33 +416,44 @@ fn canonical(mut r: SceneToml) -> Result<SceneToml, SceneError> {
 pub struct FormationRun(pub SystemRun);
 
 impl FormationRun {
-    /// Advances by at most `max_steps` units of work.
-    pub fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
-        self.0.advance(max_steps)
-    }
-
-    /// The deterministic result object.
-    pub fn result(&self) -> serde_json::Value {
-        self.0.result()
-    }
-
     /// The planets' tracks and disc snapshots.
     pub fn tracks(&self) -> &crate::system::tracks::Tracks {
         self.0.tracks()
     }
+}
 
-    /// The collision parked for its SPH outcome (resolve mode), if any.
-    pub fn pending_impact(&self) -> Option<&ImpactRequest> {
+impl RunKind for FormationRun {
+    type Result = FormationResult;
+
+    /// Advances by at most `max_steps` units of work.
+    fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
+        self.0.advance(max_steps)
+    }
+
+    fn result(&self) -> FormationResult {
+        self.0.result()
+    }
+
+    fn outputs(&self) -> Vec<Output<'_>> {
+        vec![Output {
+            name: "tracks",
+            data: OutputData::FormationTracks(self.0.tracks()),
+        }]
+    }
+
+    fn summary(r: &FormationResult, wall_seconds: f64) -> String {
+        r.summary(wall_seconds)
+    }
+
+    fn pending_impact(&self) -> Option<&ImpactRequest> {
         self.0.pending_impact()
     }
 
-    /// Every SPH request made so far.
-    pub fn impact_requests(&self) -> &[ImpactRequest] {
+    fn impact_requests(&self) -> &[ImpactRequest] {
         self.0.impact_requests()
     }
 
-    /// Settles the parked collision; the run then goes on.
-    pub fn resolve_impact(&mut self, resolution: Resolution) -> Result<(), RunError> {
+    fn resolve_impact(&mut self, resolution: Resolution) -> Result<(), RunError> {
         self.0.resolve_impact(resolution)
     }
 }

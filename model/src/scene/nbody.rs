@@ -3,7 +3,7 @@
 //!
 //! Units: AU, M_sun, Gaussian year (G = 4π²); velocities AU/yr; angles in degrees.
 
-use super::{from_table, Progress, RunError, SceneError};
+use super::{from_table, RunKind, SceneError, SceneKind};
 use crate::collision::{self, CollisionModel, EnvelopeOutcome, Regime, Resolver, Units};
 use crate::impact::{ImpactRequest, SphNote, SphPolicy};
 use crate::nbody::bs::{self, Bs};
@@ -13,9 +13,9 @@ use crate::nbody::ias15::{self, Ias15};
 use crate::nbody::simulation::{Simulation, Stop, DEFAULT_R_EJECT};
 use crate::nbody::whfast::WhFast;
 use crate::nbody::{vec3, Body, Damping, EventKind, Integrator, Star};
+use crate::run::{Progress, RunError};
 use crate::units::G_AU_MSUN_YR;
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 use std::collections::BTreeMap;
 
 /// The units of every number in an N-body result.
@@ -198,18 +198,6 @@ fn non_negative(field: &str, v: f64) -> Result<f64, SceneError> {
 }
 
 impl NbodyScene {
-    /// Parse and validate from a TOML table.
-    pub fn from_table(table: toml::Table) -> Result<Self, SceneError> {
-        let scene: NbodyScene = from_table(table)?;
-        scene.validate()?;
-        Ok(scene)
-    }
-
-    /// The scene as TOML text (exact floats).
-    pub fn to_toml_string(&self) -> String {
-        toml::to_string(self).expect("an N-body scene always serialises to TOML")
-    }
-
     fn validate(&self) -> Result<(), SceneError> {
         positive("t_end", self.t_end)?;
         let s = &self.nbody;
@@ -452,9 +440,30 @@ impl NbodyScene {
             })
             .reduce(f64::min)
     }
+}
+
+impl SceneKind for NbodyScene {
+    const KIND: &'static str = "nbody";
+    type Run = NbodyRun;
+
+    fn t_end(&self) -> f64 {
+        self.t_end
+    }
+
+    /// Parse and validate from a TOML table.
+    fn from_table(table: toml::Table) -> Result<Self, SceneError> {
+        let scene: NbodyScene = from_table(table)?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// The scene as TOML text (exact floats).
+    fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("an N-body scene always serialises to TOML")
+    }
 
     /// The initial run state.
-    pub fn start(&self) -> NbodyRun {
+    fn start(&self) -> NbodyRun {
         let bodies = self.bodies();
         let s = &self.nbody;
         let period = self.shortest_period(&bodies).unwrap_or(self.t_end);
@@ -512,6 +521,47 @@ impl NbodyScene {
             impacts: Vec::new(),
         }
     }
+}
+
+/// The result of an N-body run (AU, M_sun, yr, angles in degrees).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NbodyResult {
+    /// The unit system, in words.
+    pub units: String,
+    /// Time reached, yr.
+    pub t: f64,
+    /// |E − E0|/|E0| now, merger offsets included (`None` when not finite).
+    pub energy_error: Option<f64>,
+    /// Largest sampled energy error (`None` when not finite).
+    pub max_energy_error: Option<f64>,
+    /// Integrator steps.
+    pub steps: u64,
+    /// The bodies at the end.
+    pub bodies: Vec<FinalBody>,
+    /// Every event, in order.
+    pub events: Vec<EventRecord>,
+}
+
+/// One body at the end of an N-body run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FinalBody {
+    pub name: String,
+    /// M_sun.
+    pub mass: f64,
+    /// Collision radius, AU.
+    pub radius: f64,
+    /// Heliocentric position, AU.
+    pub x: [f64; 3],
+    /// Heliocentric velocity, AU/yr.
+    pub v: [f64; 3],
+    /// Osculating semi-major axis, AU (`None` when not finite).
+    pub a: Option<f64>,
+    /// Eccentricity (`None` when not finite).
+    pub e: Option<f64>,
+    /// Inclination, degrees (`None` when not finite).
+    pub inc: Option<f64>,
+    /// Envelope mass, M_sun.
+    pub envelope_mass: f64,
 }
 
 /// One resolved event, by body names.
@@ -811,37 +861,86 @@ impl NbodyRun {
         })
     }
 
-    /// The result object: t, energy errors, steps, final bodies with elements, events.
-    pub fn result(&self) -> serde_json::Value {
+    /// The result: t, energy errors, steps, final bodies with elements, events.
+    pub fn result(&self) -> NbodyResult {
         let sim = &self.sim;
-        let bodies: Vec<_> = sim
+        let bodies = sim
             .bodies
             .iter()
             .map(|b| {
                 let el =
                     elements::from_cartesian(G_AU_MSUN_YR * (sim.star.mass + b.mass), b.x, b.v);
-                json!({
-                    "name": b.name,
-                    "mass": b.mass,
-                    "radius": b.radius,
-                    "x": b.x,
-                    "v": b.v,
-                    "a": el.a,
-                    "e": el.e,
-                    "inc": el.inc.to_degrees(),
-                    "envelope_mass": self.envelopes.get(&b.name).map_or(0.0, |e| e.mass),
-                })
+                FinalBody {
+                    name: b.name.clone(),
+                    mass: b.mass,
+                    radius: b.radius,
+                    x: b.x,
+                    v: b.v,
+                    a: Some(el.a),
+                    e: Some(el.e),
+                    inc: Some(el.inc.to_degrees()),
+                    envelope_mass: self.envelopes.get(&b.name).map_or(0.0, |e| e.mass),
+                }
             })
             .collect();
-        json!({
-            "units": UNITS,
-            "t": sim.t,
-            "energy_error": sim.energy_error(),
-            "max_energy_error": sim.max_energy_error.max(sim.energy_error()),
-            "steps": sim.steps,
-            "bodies": bodies,
-            "events": self.events,
-        })
+        NbodyResult {
+            units: UNITS.into(),
+            t: sim.t,
+            energy_error: Some(sim.energy_error()),
+            max_energy_error: Some(sim.max_energy_error.max(sim.energy_error())),
+            steps: sim.steps,
+            bodies,
+            events: self.events.clone(),
+        }
+    }
+}
+
+impl RunKind for NbodyRun {
+    type Result = NbodyResult;
+
+    fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
+        NbodyRun::advance(self, max_steps)
+    }
+
+    fn result(&self) -> NbodyResult {
+        NbodyRun::result(self)
+    }
+
+    fn summary(r: &NbodyResult, wall_seconds: f64) -> String {
+        let opt = |x: Option<f64>| x.unwrap_or(f64::NAN);
+        let mut out = format!(
+            "t = {} yr (Gaussian years, G = 4π² AU³ M_sun⁻¹ yr⁻²)\nsteps = {}\n\
+             energy error |ΔE/E0| = {:.3e} (max sampled {:.3e})\nwall time = {wall_seconds:.3} s\n",
+            r.t,
+            r.steps,
+            opt(r.energy_error),
+            opt(r.max_energy_error)
+        );
+        out += &format!(
+            "{:<12} {:>14} {:>14} {:>12} {:>10}",
+            "body", "mass [M_sun]", "a [AU]", "e", "inc [deg]"
+        );
+        for b in &r.bodies {
+            out += &format!(
+                "\n{:<12} {:>14.6e} {:>14.8} {:>12.6e} {:>10.5}",
+                b.name,
+                b.mass,
+                opt(b.a),
+                opt(b.e),
+                opt(b.inc)
+            );
+        }
+        for e in &r.events {
+            out += &format!("\nevent at t = {} yr: {:?} {:?}", e.t, e.kind, e.bodies);
+            if let Some(regime) = e.regime {
+                out += &format!(
+                    " {regime:?}, remnant masses {:?} M_sun, debris {:?} M_sun",
+                    e.remnant_masses.as_deref().unwrap_or(&[]),
+                    e.debris_mass.unwrap_or(0.0)
+                );
+            }
+        }
+        out
     }
 }
 

@@ -32,12 +32,13 @@
 //! `planetesimal_density` are set from `[solids]` and may not be given here.
 
 use super::disc::{params_with_solids, tables, DiscToml, StarToml};
-use super::{check, from_table, Progress, RunError, SceneError};
+use super::{check, from_table, Output, OutputData, RunKind, SceneError, SceneKind};
 use crate::disc::{Disc, DiscParams};
 use crate::migration;
 use crate::planet::envelope::Opacity;
 use crate::planet::growth::{OrbitTimescales, Params, Planet, M_EARTH_G};
 use crate::planet::track::TrackPoint;
+use crate::run::{Progress, RunError};
 use crate::units::M_SUN_G;
 use serde::{Deserialize, Serialize};
 
@@ -123,9 +124,16 @@ pub struct PlanetScene {
     pub migration_params: migration::Params,
 }
 
-impl PlanetScene {
+impl SceneKind for PlanetScene {
+    const KIND: &'static str = "planet";
+    type Run = PlanetRun;
+
+    fn t_end(&self) -> f64 {
+        self.t_end
+    }
+
     /// Parses and validates a planet scene from a TOML table. Nothing runs on error.
-    pub fn from_table(table: toml::Table) -> Result<PlanetScene, SceneError> {
+    fn from_table(table: toml::Table) -> Result<PlanetScene, SceneError> {
         let raw: SceneToml = from_table(table)?;
         if let Some(k) = &raw.kind {
             if k != "planet" {
@@ -227,7 +235,7 @@ impl PlanetScene {
     }
 
     /// The scene as TOML text; parsing it gives back an equal scene.
-    pub fn to_toml_string(&self) -> String {
+    fn to_toml_string(&self) -> String {
         let (star, mut disc) = tables(&self.disc);
         disc.planetesimal_radius = None;
         disc.planetesimal_density = None;
@@ -273,7 +281,7 @@ impl PlanetScene {
     }
 
     /// Builds the initial run.
-    pub fn start(&self) -> PlanetRun {
+    fn start(&self) -> PlanetRun {
         // Parameters and the planet's place in the disc were validated by from_table.
         let disc = Disc::new(self.disc.clone()).expect("PlanetScene disc is validated");
         let planet = Planet::new(
@@ -306,6 +314,45 @@ pub struct Crossover {
     pub mass: f64,
 }
 
+/// A planet's state at the end of its run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FinalPlanet {
+    /// M⊕.
+    pub core_mass: f64,
+    /// M⊕.
+    pub envelope_mass: f64,
+    /// AU.
+    pub a: f64,
+    /// solid | attached | detached.
+    pub phase: String,
+}
+
+/// The result of a planet run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlanetResult {
+    /// Always "planet".
+    pub kind: String,
+    /// The planet at the end.
+    #[serde(rename = "final")]
+    pub final_state: FinalPlanet,
+    /// First time M_env ≥ M_core, if reached.
+    pub crossover: Option<Crossover>,
+    /// Time reached, yr.
+    pub t: f64,
+    /// Why the run stopped: t_end | dispersed | inner_edge (None while running).
+    pub stop: Option<String>,
+    /// Accepted planet steps.
+    pub steps: u64,
+    /// Rejected planet steps.
+    pub rejected_steps: u64,
+    /// Detached steps whose structure could not be solved.
+    pub detached_unsolved: u64,
+    /// Points in the track.
+    pub track_points: usize,
+    /// Time of disc dispersal, yr.
+    pub disc_lifetime: Option<f64>,
+}
+
 /// A resumable single-planet run.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PlanetRun {
@@ -319,9 +366,33 @@ pub struct PlanetRun {
 }
 
 impl PlanetRun {
+    /// The track so far, one point per accepted step (t = 0 first).
+    pub fn track(&self) -> &[TrackPoint] {
+        &self.track
+    }
+
+    /// The planet state.
+    pub fn planet(&self) -> &Planet {
+        &self.planet
+    }
+
+    /// The disc state.
+    pub fn disc(&self) -> &Disc {
+        &self.disc
+    }
+
+    /// Crossover (first M_env ≥ M_core), if reached.
+    pub fn crossover(&self) -> Option<Crossover> {
+        self.crossover
+    }
+}
+
+impl RunKind for PlanetRun {
+    type Result = PlanetResult;
+
     /// Advances by at most `max_steps` planet steps; `done` at t_end, when an evolving
     /// disc has dispersed, or when the planet reached the disc's inner edge.
-    pub fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
+    fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
         let mut steps = 0;
         while self.stop.is_none() && steps < max_steps {
             if self.planet.t >= self.scene.t_end {
@@ -395,51 +466,56 @@ impl PlanetRun {
         })
     }
 
-    /// The track so far, one point per accepted step (t = 0 first).
-    pub fn track(&self) -> &[TrackPoint] {
-        &self.track
-    }
-
-    /// The planet state.
-    pub fn planet(&self) -> &Planet {
-        &self.planet
-    }
-
-    /// The disc state.
-    pub fn disc(&self) -> &Disc {
-        &self.disc
-    }
-
-    /// Crossover (first M_env ≥ M_core), if reached.
-    pub fn crossover(&self) -> Option<Crossover> {
-        self.crossover
-    }
-
-    /// The issue-6 result object: final {core_mass, envelope_mass (M⊕), a (AU), phase},
-    /// crossover {time (yr), mass (M⊕)} or null, plus diagnostics. Deterministic: `scene
-    /// run` adds `track_file` and `wall_seconds`.
-    pub fn result(&self) -> serde_json::Value {
+    /// Final {core_mass, envelope_mass (M⊕), a (AU), phase}, crossover {time (yr), mass
+    /// (M⊕)} or null, plus diagnostics.
+    fn result(&self) -> PlanetResult {
         let p = &self.planet;
-        serde_json::json!({
-            "kind": "planet",
-            "final": {
-                "core_mass": p.m_core / M_EARTH_G,
-                "envelope_mass": p.m_env / M_EARTH_G,
-                "a": p.a,
-                "phase": p.phase.name(),
+        PlanetResult {
+            kind: "planet".into(),
+            final_state: FinalPlanet {
+                core_mass: p.m_core / M_EARTH_G,
+                envelope_mass: p.m_env / M_EARTH_G,
+                a: p.a,
+                phase: p.phase.name().into(),
             },
-            "crossover": self.crossover.map(|c| serde_json::json!({
-                "time": c.time,
-                "mass": c.mass,
-            })),
-            "t": p.t,
-            "stop": self.stop,
-            "steps": p.steps.0,
-            "rejected_steps": p.steps.1,
-            "detached_unsolved": p.detached_unsolved,
-            "track_points": self.track.len(),
-            "disc_lifetime": self.disc.lifetime(),
-        })
+            crossover: self.crossover,
+            t: p.t,
+            stop: self.stop.clone(),
+            steps: p.steps.0,
+            rejected_steps: p.steps.1,
+            detached_unsolved: p.detached_unsolved,
+            track_points: self.track.len(),
+            disc_lifetime: self.disc.lifetime(),
+        }
+    }
+
+    fn outputs(&self) -> Vec<Output<'_>> {
+        vec![Output {
+            name: "track",
+            data: OutputData::PlanetTrack(&self.track),
+        }]
+    }
+
+    fn summary(r: &PlanetResult, wall_seconds: f64) -> String {
+        let f = &r.final_state;
+        let crossover = match r.crossover {
+            Some(c) => format!(
+                "crossover at t = {:.4e} yr, M = {:.3} M_earth",
+                c.time, c.mass
+            ),
+            None => "no crossover".into(),
+        };
+        format!(
+            "t = {} yr, stop: {}\nfinal: core {:.4} M_earth, envelope {:.4} M_earth, a = {:.4} AU, \
+             phase {}\n{crossover}\nsteps = {}, wall time = {wall_seconds:.3} s",
+            r.t,
+            r.stop.as_deref().unwrap_or("null"),
+            f.core_mass,
+            f.envelope_mass,
+            f.a,
+            f.phase,
+            r.steps
+        )
     }
 }
 
@@ -533,10 +609,10 @@ mod tests {
             serde_json::to_string(b).unwrap()
         );
         let r = a.result();
-        assert_eq!(r["t"], 2.0e5);
+        assert_eq!(r.t, 2.0e5);
         // The embryo grew, migrated and took solids out of the disc.
-        assert!(r["final"]["core_mass"].as_f64().unwrap() > 0.0123);
-        assert_ne!(r["final"]["a"].as_f64().unwrap(), 5.2);
+        assert!(r.final_state.core_mass > 0.0123);
+        assert_ne!(r.final_state.a, 5.2);
         let s = a.disc().solids_budget();
         assert!(s.accreted_by_planets > 0.0);
         let grown = (a.planet().m_core - 0.0123 * M_EARTH_G) / M_SUN_G;

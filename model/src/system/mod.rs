@@ -16,6 +16,7 @@
 
 pub mod budget;
 mod physics;
+mod result;
 pub mod steps;
 #[cfg(test)]
 mod tests;
@@ -31,12 +32,11 @@ use crate::nbody::simulation::Simulation;
 use crate::nbody::{Body, Damping, EventKind, Integrator, Star};
 use crate::planet::growth::{Params as GrowthParams, Planet, M_EARTH_G};
 use crate::planet::track::Phase;
+use crate::run::{Progress, RunError};
 use crate::scene::nbody::{Envelope, NbodyRun};
-use crate::scene::{Progress, RunError};
 use crate::units::{AU_CM, G_AU_MSUN_YR, M_SUN_G};
 use budget::Budget;
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 use std::time::Instant;
 use steps::StepControl;
 use tracks::Tracks;
@@ -44,6 +44,7 @@ use tracks::Tracks;
 /// Which parts run: the population spec's toggles, one type for both (a part switched off is
 /// never built or evaluated).
 pub use physics::Physics;
+pub use result::FormationResult;
 
 /// Default N-body continuation after disc dispersal, yr: none. The thesis' formation model
 /// follows a system until the gas disc's mass falls below 1e-6 M_sun and stops there (seed
@@ -138,6 +139,17 @@ pub enum Fate {
 }
 
 impl Fate {
+    /// The fate as written in results and tables (snake case).
+    pub fn name(self) -> &'static str {
+        match self {
+            Fate::Survived => "survived",
+            Fate::Merged => "merged",
+            Fate::Destroyed => "destroyed",
+            Fate::CollidedWithStar => "collided_with_star",
+            Fate::Ejected => "ejected",
+        }
+    }
+
     /// Every fate, in code order.
     pub const ALL: [Fate; 5] = [
         Fate::Survived,
@@ -906,22 +918,22 @@ impl SystemRun {
         Ok(())
     }
 
-    /// The deterministic result object.
-    pub fn result(&self) -> serde_json::Value {
-        json!({
-            "kind": "formation",
-            "t": self.t,
-            "t_end": self.config.t_end,
-            "continuation": self.config.continuation,
-            "end_reason": self.stop,
-            "steps": self.steps,
-            "disc_lifetime": self.disc_lifetime,
-            "planets": self.records,
-            "collisions": self.collisions,
-            "budget": self.budget(),
-            "skips": self.skips(),
-            "nbody_steps": self.nbody.sim.steps,
-        })
+    /// The deterministic result.
+    pub fn result(&self) -> FormationResult {
+        FormationResult {
+            kind: "formation".into(),
+            t: self.t,
+            t_end: self.config.t_end,
+            continuation: self.config.continuation,
+            end_reason: self.stop.clone(),
+            steps: self.steps,
+            disc_lifetime: self.disc_lifetime,
+            planets: self.records.clone(),
+            collisions: self.collisions.clone(),
+            budget: self.budget(),
+            skips: self.skips(),
+            nbody_steps: self.nbody.sim.steps,
+        }
     }
 }
 

@@ -153,7 +153,7 @@ fn a_collision_updates_the_planets_and_keeps_the_budget() {
     assert!((0.0..5.0).contains(&angle), "{c:?}");
     assert!((gamma - c.m_impactor / c.m_target).abs() < 1e-9, "{c:?}");
     assert!(gamma > 0.0 && gamma <= 1.0);
-    let json = serde_json::to_string(&run.result()["collisions"][0]).unwrap();
+    let json = serde_json::to_string(&run.result().collisions[0]).unwrap();
     for key in ["\"v_ratio\":", "\"angle\":", "\"gamma\":"] {
         assert!(json.contains(key), "{key} in {json}");
     }
@@ -174,11 +174,11 @@ fn collisions_off_lets_bodies_pass_through() {
     cfg.nbody.integrator = Integrator::Ias15(Ias15::new(2, ias15::DEFAULT_EPSILON, 0.01));
     let mut run = SystemRun::new(cfg.clone()).unwrap();
     run_to_end(&mut run, 1_000_000);
-    assert_eq!(run.collisions().len(), 1, "{}", run.result());
+    assert_eq!(run.collisions().len(), 1, "{:?}", run.result());
     cfg.physics.collisions = false;
     let mut run = SystemRun::new(cfg).unwrap();
     run_to_end(&mut run, 1_000_000);
-    assert!(run.collisions().is_empty(), "{}", run.result());
+    assert!(run.collisions().is_empty(), "{:?}", run.result());
     assert!(run.records().iter().all(|r| r.fate == Fate::Survived));
     assert!(run.nbody.sim.bodies.iter().all(|b| b.radius == 0.0));
 }
@@ -190,7 +190,7 @@ fn after_dispersal_only_the_nbody_runs() {
     cfg.disc.wind_rate = 1e-5;
     let mut run = SystemRun::new(cfg).unwrap();
     run_to_end(&mut run, 1_000_000);
-    let lifetime = run.result()["disc_lifetime"].as_f64().expect("dispersed");
+    let lifetime = run.result().disc_lifetime.expect("dispersed");
     assert!(lifetime < 2e4);
     assert!(run.skips().after_dispersal > 0);
     assert!(run.budget().relative_error < 1e-10);
@@ -203,7 +203,7 @@ fn a_single_body_without_disc_forces_drifts_on_its_kepler_orbit() {
     cfg.physics.damping = false;
     let mut run = SystemRun::new(cfg).unwrap();
     run_to_end(&mut run, 1_000_000);
-    assert_eq!(run.skips().single_body, run.steps(), "{}", run.result());
+    assert_eq!(run.skips().single_body, run.steps(), "{:?}", run.result());
     let r = &run.records()[0];
     // a moves only through μ = G(M★ + m) as the embryo grows (Δm/M★ ~ 3e-8).
     assert!((r.a - 2.0).abs() < 1e-6, "{r:?}");
@@ -221,7 +221,7 @@ fn a_single_body_on_a_star_grazing_orbit_is_not_skipped() {
     assert_eq!(
         run.records()[0].fate,
         Fate::CollidedWithStar,
-        "{}",
+        "{:?}",
         run.result()
     );
     assert!(run.budget().relative_error < 1e-10);
@@ -325,7 +325,10 @@ fn without_t_end_the_run_ends_at_dispersal_plus_continuation() {
     let mut run = SystemRun::new(cfg).unwrap();
     run_to_end(&mut run, 1_000_000);
     assert_eq!(Some(run.time()), run.t_dispersed);
-    assert_eq!(run.result()["end_reason"], "dispersal+continuation");
+    assert_eq!(
+        run.result().end_reason.as_deref(),
+        Some("dispersal+continuation")
+    );
 }
 
 #[test]
