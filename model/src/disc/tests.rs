@@ -3,6 +3,7 @@
 use super::lbp::l1_errors;
 use super::viscous::Scheme;
 use super::*;
+use crate::units::AU_CM;
 
 /// LBP L1 bound at the default resolution (50 cells per decade, as the default disc grid
 /// 0.1–1000 AU with 200 cells) and a step of t_s/1000, at t = t_s, 4 t_s, 16 t_s.
