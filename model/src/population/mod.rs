@@ -492,9 +492,10 @@ pub fn isolation_mass(sigma_s: f64, a: f64, m_star: f64) -> f64 {
         * a
 }
 
-/// One embryo's initial state. Angles in radians; elements heliocentric.
+/// One sampled embryo's initial state. Mass in M_sun (the formation scene's
+/// [`crate::system::Embryo`] takes M⊕); angles in radians; elements heliocentric.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Embryo {
+pub struct SampledEmbryo {
     /// Semi-major axis, AU.
     pub a: f64,
     /// Eccentricity.
@@ -548,7 +549,7 @@ pub struct SystemDraw {
     /// Disc parameters, ready for [`Disc::new`].
     pub disc: DiscParams,
     /// Embryos, in increasing a.
-    pub embryos: Vec<Embryo>,
+    pub embryos: Vec<SampledEmbryo>,
     /// Position draws made, accepted or not.
     pub placement_draws: u64,
 }
@@ -672,7 +673,7 @@ impl Population {
         let solids = self.solids_disc(k);
         let ln_range = libm::log(e.a_max / e.a_min);
         let max_draws = e.max_attempts * s.n_embryos as u64;
-        let mut embryos: Vec<Embryo> = Vec::with_capacity(s.n_embryos);
+        let mut embryos: Vec<SampledEmbryo> = Vec::with_capacity(s.n_embryos);
         let mut draws = 0u64;
         while embryos.len() < s.n_embryos {
             if draws == max_draws {
@@ -697,7 +698,7 @@ impl Population {
             if m_iso <= e.mass {
                 continue;
             }
-            embryos.push(Embryo {
+            embryos.push(SampledEmbryo {
                 a,
                 e: e.e_max * rng.uniform(),
                 inc: e.inc_max.to_radians() * rng.uniform(),

@@ -32,14 +32,14 @@ pub trait Eos: Send + Sync + std::fmt::Debug {
     fn swift_id(&self) -> u32;
 }
 
-/// Ideal gas p = (γ − 1)ρu. SWIFT id 0 (`idg_def`).
+/// γ-law ideal gas p = (γ − 1)ρu, unit-free. SWIFT id 0 (`idg_def`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct IdealGas {
+pub struct GammaLawGas {
     /// Adiabatic index γ (dimensionless, > 1).
     pub gamma: f64,
 }
 
-impl IdealGas {
+impl GammaLawGas {
     /// Checked constructor: γ must lie in (1, 10].
     pub fn new(gamma: f64) -> Result<Self, SphError> {
         if !(gamma > 1.0 && gamma <= 10.0) {
@@ -49,7 +49,7 @@ impl IdealGas {
     }
 }
 
-impl Eos for IdealGas {
+impl Eos for GammaLawGas {
     #[inline]
     fn state(&self, rho: f64, u: f64) -> EosState {
         let u = u.max(0.0);
@@ -281,7 +281,7 @@ impl MaterialSpec {
     /// Build the EOS object.
     pub fn build(&self) -> Result<Box<dyn Eos>, SphError> {
         Ok(match *self {
-            MaterialSpec::IdealGas { gamma } => Box::new(IdealGas::new(gamma)?),
+            MaterialSpec::IdealGas { gamma } => Box::new(GammaLawGas::new(gamma)?),
             MaterialSpec::Tillotson { material } => Box::new(Tillotson::new(material)),
         })
     }
@@ -404,11 +404,11 @@ mod tests {
 
     #[test]
     fn ideal_gas_and_validation() {
-        let g = IdealGas::new(1.4).unwrap();
+        let g = GammaLawGas::new(1.4).unwrap();
         let s = g.state(2.0, 3.0);
         assert!((s.p - 0.4 * 6.0).abs() < 1e-15);
         assert!((s.c - (1.4 * 0.4 * 3.0f64).sqrt()).abs() < 1e-15);
-        let err = IdealGas::new(0.9).unwrap_err().to_string();
+        let err = GammaLawGas::new(0.9).unwrap_err().to_string();
         assert!(err.contains("gamma") && err.contains("0.9"), "{err}");
         let t = EosTable::new(&[
             MaterialSpec::Tillotson {

@@ -11,7 +11,7 @@
 //! converges to; the mass coordinate puts the core–mantle boundary on a grid
 //! point, so the surface pressure is a continuous function of p_c.
 
-use super::eos::{Eos, IdealGas, MaterialSpec, Tillotson, TillotsonMaterial, TILLOTSON_CP};
+use super::eos::{Eos, GammaLawGas, MaterialSpec, Tillotson, TillotsonMaterial, TILLOTSON_CP};
 use super::hydro::{Gravity, HydroConfig, StepLimits};
 use super::integrate::{Integrator, Sim, SimConfig};
 use super::vec3::*;
@@ -286,7 +286,7 @@ impl Layer {
 
 /// SWIFT id of the envelope gas.
 pub fn envelope_gas_id() -> u32 {
-    IdealGas {
+    GammaLawGas {
         gamma: ENVELOPE_GAMMA,
     }
     .swift_id()

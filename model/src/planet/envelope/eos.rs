@@ -4,7 +4,7 @@
 //! * [`IdealGas`]: fixed μ and γ (literature.md §7.2). No critical core mass appears with
 //!   γ = 7/5 (a convective envelope with γ > 4/3 stays bound for any core); kept for
 //!   analytic tests.
-//! * [`Eos::HydrogenHelium`] (default): an ideal mixture of H₂, H, H⁺, e⁻ and neutral He in
+//! * [`EnvelopeEos::HydrogenHelium`] (default): an ideal mixture of H₂, H, H⁺, e⁻ and neutral He in
 //!   chemical equilibrium (Saha equations for H₂ ⇌ 2H and H ⇌ H⁺ + e⁻), with H₂ rotation
 //!   (classical) and vibration. Dissociation lowers ∇_ad to ≈ 0.1 at 2000–4000 K, the main
 //!   effect of the SCvH EOS for the envelopes the model meets (literature.md §7.2). ρ, u and
@@ -69,7 +69,7 @@ impl IdealGas {
 /// The envelope equation of state.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "eos", rename_all = "snake_case")]
-pub enum Eos {
+pub enum EnvelopeEos {
     /// Fixed μ and γ.
     Ideal(IdealGas),
     /// H₂/H/H⁺/e⁻/He in chemical equilibrium, X = [`X_H`], Y = [`Y_HE`].
@@ -88,17 +88,17 @@ pub struct State {
     pub nabla_ad: f64,
 }
 
-impl Eos {
+impl EnvelopeEos {
     /// State at ln p (p in dyn cm⁻²) and ln T (T in K).
     #[inline]
     pub fn state(&self, ln_p: f64, ln_t: f64) -> State {
         match self {
-            Eos::Ideal(g) => State {
+            EnvelopeEos::Ideal(g) => State {
                 ln_rho: g.ln_rho_offset() + ln_p - ln_t,
                 u: g.u(libm::exp(ln_t)),
                 nabla_ad: g.nabla_ad(),
             },
-            Eos::HydrogenHelium => table().lookup(ln_p, ln_t),
+            EnvelopeEos::HydrogenHelium => table().lookup(ln_p, ln_t),
         }
     }
 }
@@ -345,7 +345,7 @@ mod tests {
     fn molecular_limit_is_ideal_diatomic() {
         // Cold, dense: all H₂ (c_v = 5/2 k) and He (3/2 k), vibration frozen:
         // ∇_ad = k N / c_p per gram, μ → 1/(X/2 + Y/4).
-        let s = Eos::HydrogenHelium.state(libm::log(1e6), libm::log(300.0));
+        let s = EnvelopeEos::HydrogenHelium.state(libm::log(1e6), libm::log(300.0));
         let h = Y_HE * M_HATOM_AMU / (4.002_602 * X_H);
         let (n, cv) = (0.5 + h, 1.25 + 1.5 * h);
         let nabla = n / (cv + n);
@@ -357,12 +357,12 @@ mod tests {
 
     #[test]
     fn dissociation_lowers_nabla_ad_and_hot_limit_is_monatomic() {
-        let diss = Eos::HydrogenHelium.state(libm::log(1e8), libm::log(3500.0));
+        let diss = EnvelopeEos::HydrogenHelium.state(libm::log(1e8), libm::log(3500.0));
         assert!(diss.nabla_ad < 0.2, "{}", diss.nabla_ad);
         // Fully dissociated, not ionised (p high, T ~ 8000 K at low p is ionising; pick
         // high p): ∇_ad → 2/5 for a monatomic gas.
-        let mono = Eos::HydrogenHelium.state(libm::log(1e4), libm::log(9000.0));
-        let ion = Eos::HydrogenHelium.state(libm::log(1e4), libm::log(1e5));
+        let mono = EnvelopeEos::HydrogenHelium.state(libm::log(1e4), libm::log(9000.0));
+        let ion = EnvelopeEos::HydrogenHelium.state(libm::log(1e4), libm::log(1e5));
         assert!(
             ion.nabla_ad > 0.38 && ion.nabla_ad < 0.401,
             "{}",
@@ -386,7 +386,7 @@ mod tests {
             (5e10, 15_000.0),
         ] {
             let (lp, lt) = (libm::log(p), libm::log(t));
-            let s = Eos::HydrogenHelium.state(lp, lt);
+            let s = EnvelopeEos::HydrogenHelium.state(lp, lt);
             let d = node_values(lp, lt);
             let ln_rho = lp - lt - d[0];
             worst[0] = worst[0].max((s.ln_rho - ln_rho).abs());
@@ -401,7 +401,7 @@ mod tests {
         // (a bilinear table has a jump of the first derivative there).
         let lp = libm::log(1e8);
         let node = LT_MIN + 400.0 * DLT; // ≈ 2.9e3 K, inside the dissociation zone
-        let f = |lt: f64| Eos::HydrogenHelium.state(lp, lt).nabla_ad;
+        let f = |lt: f64| EnvelopeEos::HydrogenHelium.state(lp, lt).nabla_ad;
         let e = 1e-3 * DLT;
         let d1 = |x: f64| (f(x + e) - f(x - e)) / (2.0 * e);
         let d2 = |x: f64| (f(x + e) - 2.0 * f(x) + f(x - e)) / (e * e);

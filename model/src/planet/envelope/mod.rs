@@ -21,7 +21,7 @@ mod tests;
 
 pub use boundary::prescribed_disc;
 pub use critical::{core_with_density, critical_core_mass};
-pub use eos::{Eos, IdealGas};
+pub use eos::{EnvelopeEos, IdealGas};
 pub use luminosity::{core_luminosity, evolve, Step};
 pub use opacity::Opacity;
 pub use shooting::{
@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 #[serde(default)]
 pub struct Params {
     /// Equation of state.
-    pub eos: Eos,
+    pub eos: EnvelopeEos,
     /// Opacity law.
     pub opacity: Opacity,
     /// k₁ of (3.10) (dimensionless; thesis 1).
@@ -56,7 +56,7 @@ pub struct Params {
 impl Default for Params {
     fn default() -> Self {
         Params {
-            eos: Eos::default(),
+            eos: EnvelopeEos::default(),
             opacity: Opacity::default(),
             k1: 1.0,
             k2: 0.25,
@@ -136,7 +136,7 @@ impl Structure {
 
     /// (3.14) evaluated as the printed trapezoidal sum over [`Structure::shells`] (erg), a
     /// check on the quadrature in [`Structure::total_energy`].
-    pub fn total_energy_shell_sum(&self, eos: &Eos) -> f64 {
+    pub fn total_energy_shell_sum(&self, eos: &EnvelopeEos) -> f64 {
         let g = crate::units::G_CGS;
         let mut e = -0.6 * g * self.core_mass * self.core_mass / self.core_radius;
         for w in self.shells.windows(2) {
@@ -260,7 +260,7 @@ pub(crate) fn validate(
     disc: &Local,
 ) -> Result<(), EnvelopeError> {
     let pos = "finite and > 0";
-    if let Eos::Ideal(g) = params.eos {
+    if let EnvelopeEos::Ideal(g) = params.eos {
         check("eos.mu", g.mu, g.mu > 0.0, pos)?;
         check("eos.gamma", g.gamma, g.gamma > 1.0, "finite and > 1")?;
     }

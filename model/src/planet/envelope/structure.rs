@@ -7,7 +7,7 @@
 //! `e_int` = ∫ u dm (erg) and `w` = ∫ G m / r dm (erg), both over the mass outside r.
 //! Integrating q (not m) keeps the envelope mass accurate when it is 1e-20 of the core mass.
 
-use super::eos::Eos;
+use super::eos::EnvelopeEos;
 use super::opacity::Opacity;
 use crate::units::{G_CGS, SIGMA_SB_CGS};
 use serde::{Deserialize, Serialize};
@@ -44,13 +44,13 @@ pub(crate) struct Rhs {
     pub m_t: f64,
     /// 3 L / (64 π σ G), so ∇_rad = this · κ p / (m T⁴).
     pub rad: f64,
-    pub eos: Eos,
+    pub eos: EnvelopeEos,
     pub opacity: Opacity,
     pub ln_opa: f64,
 }
 
 impl Rhs {
-    pub fn new(eos: Eos, opacity: Opacity, m_t: f64, luminosity: f64) -> Self {
+    pub fn new(eos: EnvelopeEos, opacity: Opacity, m_t: f64, luminosity: f64) -> Self {
         Rhs {
             m_t,
             rad: 3.0 * luminosity / (64.0 * PI * SIGMA_SB_CGS * G_CGS),

@@ -91,7 +91,7 @@ fn isothermal_envelope_matches_quadrature() {
     // (self-gravity ~1e-9 relative), whose mass we integrate by Simpson's rule.
     let gas = IdealGas::default();
     let params = Params {
-        eos: Eos::Ideal(gas),
+        eos: EnvelopeEos::Ideal(gas),
         opacity: Opacity::Constant { kappa: 1.0 },
         rtol: 1e-10,
         ..Params::default()
