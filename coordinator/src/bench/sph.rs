@@ -89,26 +89,12 @@ fn load_avg() -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-fn earth_spec(n: usize) -> BodySpec {
-    BodySpec {
-        mass: M_EARTH_KG,
-        core_fraction: 0.3,
-        core: TillotsonMaterial::Iron,
-        mantle: TillotsonMaterial::Dunite,
-        t_core: 1800.0,
-        t_mantle: 1500.0,
-        n_particles: n,
-        thermal: ThermalModel::ConstantU,
-        envelope: None,
-    }
-}
-
 fn profile_of(spec: &BodySpec) -> Result<Profile> {
     hydrostatic_profile(spec).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 fn earth(n: usize) -> Result<Particles> {
-    let spec = earth_spec(n);
+    let spec = BodySpec::earth_like(1.0, n);
     let prof = profile_of(&spec)?;
     Ok(place_particles(&spec, &prof, 1.1427, 0))
 }
@@ -426,15 +412,10 @@ fn profile_csv(opts: &BenchOptions) -> Result<()> {
 
 fn profile_csv_one(opts: &BenchOptions, thermal: ThermalModel, tag: &str) -> Result<()> {
     let spec = BodySpec {
-        mass: M_EARTH_KG,
-        core_fraction: 0.3,
-        core: TillotsonMaterial::Iron,
         mantle: TillotsonMaterial::Granite,
         t_core: 1500.0,
-        t_mantle: 1500.0,
-        n_particles: 1000,
         thermal,
-        envelope: None,
+        ..BodySpec::earth_like(1.0, 1000)
     };
     let prof = profile_of(&spec)?;
     let rows: Vec<Vec<String>> = (0..prof.r.len())

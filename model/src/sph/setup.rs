@@ -16,7 +16,7 @@ use super::hydro::{Gravity, HydroConfig, StepLimits};
 use super::integrate::{Integrator, Sim, SimConfig};
 use super::vec3::*;
 use super::{Particles, SphError};
-use crate::units::{G_SI, K_B_CGS, M_H_CGS};
+use crate::units::{G_SI, K_B_CGS, M_EARTH_KG, M_H_CGS};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -83,6 +83,23 @@ pub enum ThermalModel {
 }
 
 impl BodySpec {
+    /// An Earth-like differentiated body of `mass_earth` M⊕ with `n_particles` particles: a
+    /// Tillotson iron core of 30 % of the mass under a dunite mantle, at 1800 K and 1500 K,
+    /// u = c_p T in each layer, no envelope.
+    pub fn earth_like(mass_earth: f64, n_particles: usize) -> BodySpec {
+        BodySpec {
+            mass: mass_earth * M_EARTH_KG,
+            core_fraction: 0.3,
+            core: TillotsonMaterial::Iron,
+            mantle: TillotsonMaterial::Dunite,
+            t_core: 1800.0,
+            t_mantle: 1500.0,
+            n_particles,
+            thermal: ThermalModel::ConstantU,
+            envelope: None,
+        }
+    }
+
     /// Check ranges; errors name the field.
     pub fn validate(&self) -> Result<(), SphError> {
         if !(self.mass > 1e15 && self.mass < 1e28) {
@@ -654,21 +671,6 @@ pub fn mass_radius(p: &Particles, frac: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::units::M_EARTH_KG;
-
-    fn earth(n: usize) -> BodySpec {
-        BodySpec {
-            mass: M_EARTH_KG,
-            core_fraction: 0.3,
-            core: TillotsonMaterial::Iron,
-            mantle: TillotsonMaterial::Dunite,
-            t_core: 1800.0,
-            t_mantle: 1500.0,
-            n_particles: n,
-            thermal: ThermalModel::ConstantU,
-            envelope: None,
-        }
-    }
 
     #[test]
     fn the_envelope_gas_is_the_planet_models() {
@@ -682,12 +684,11 @@ mod tests {
     #[test]
     fn envelope_layer_is_an_ideal_gas_adiabat_on_the_mantle() {
         let spec = BodySpec {
-            mass: 0.5 * M_EARTH_KG,
             envelope: Some(GasEnvelope {
                 fraction: 0.05,
                 t_base: 2000.0,
             }),
-            ..earth(1000)
+            ..BodySpec::earth_like(0.5, 1000)
         };
         let prof = hydrostatic_profile(&spec).unwrap();
         let gas = envelope_gas_id();
@@ -744,7 +745,7 @@ mod tests {
 
     #[test]
     fn earth_profile_is_hydrostatic_and_plausible() {
-        let prof = hydrostatic_profile(&earth(1000)).unwrap();
+        let prof = hydrostatic_profile(&BodySpec::earth_like(1.0, 1000)).unwrap();
         eprintln!(
             "Earth (Til. Fe/dunite, 30% core): R = {:.0} km, R_core = {:.0} km, ρ_c = {:.0}, p_c = {:.1} GPa",
             prof.radius / 1e3,
@@ -785,7 +786,7 @@ mod tests {
             mantle: TillotsonMaterial::Granite,
             t_core: 1500.0,
             thermal: ThermalModel::ColdCurve,
-            ..earth(1000)
+            ..BodySpec::earth_like(1.0, 1000)
         };
         let prof = hydrostatic_profile(&spec).unwrap();
         eprintln!(
@@ -828,7 +829,7 @@ mod tests {
 
     #[test]
     fn placement_conserves_mass_and_layers() {
-        let spec = earth(2000);
+        let spec = BodySpec::earth_like(1.0, 2000);
         let prof = hydrostatic_profile(&spec).unwrap();
         let p = place_particles(&spec, &prof, 1.14, 0);
         let na = p.len() as f64;
@@ -843,7 +844,10 @@ mod tests {
             ..spec.clone()
         };
         assert_ne!(spec.cache_key(), a.cache_key());
-        assert_eq!(spec.cache_key(), earth(2000).cache_key());
+        assert_eq!(
+            spec.cache_key(),
+            BodySpec::earth_like(1.0, 2000).cache_key()
+        );
         assert!(BodySpec {
             core_fraction: 1.2,
             ..spec
@@ -858,27 +862,13 @@ mod tests {
 #[cfg(test)]
 mod stability {
     use super::*;
-    use crate::units::M_EARTH_KG;
 
     /// Acceptance: a relaxed differentiated Earth-mass body stays in
     /// equilibrium for 10 dynamical times: radius change < 1 %, 99th-percentile
     /// speed < 1 % of v_esc.
     #[test]
     fn relaxed_earth_stays_in_equilibrium() {
-        let n: usize = std::env::var("SPH_STAB_N")
-            .map(|v| v.parse().unwrap())
-            .unwrap_or(1500);
-        let spec = BodySpec {
-            mass: M_EARTH_KG,
-            core_fraction: 0.3,
-            core: TillotsonMaterial::Iron,
-            mantle: TillotsonMaterial::Dunite,
-            t_core: 1800.0,
-            t_mantle: 1500.0,
-            n_particles: n,
-            thermal: ThermalModel::ConstantU,
-            envelope: None,
-        };
+        let spec = BodySpec::earth_like(1.0, 1500);
         let t0 = std::time::Instant::now();
         let body = build_body(&spec).unwrap();
         eprintln!(

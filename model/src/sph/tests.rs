@@ -278,27 +278,16 @@ pub fn evrard_particles(n_side: usize) -> Particles {
     p
 }
 
+/// Prints the energy curves of the Evrard collapse (every 0.1 up to t = 3; 20-cell lattice
+/// side, tree gravity θ = 0.7, leapfrog, softening h_ij, c_CFL = 0.4) for inspection; no
+/// assertions, hence ignored. `cargo test --release -p model --lib sph::tests::evrard_dump --
+/// --ignored --nocapture`.
 #[test]
 #[ignore]
 fn evrard_dump() {
-    let ns: usize = std::env::var("NS")
-        .map(|v| v.parse().unwrap())
-        .unwrap_or(20);
-    let integ = if std::env::var("PC").is_ok() {
-        Integrator::PredictorCorrector
-    } else {
-        Integrator::Leapfrog
-    };
-    let mut cfg = gas_config(Gravity::Tree { theta: 0.7 }, None, 5.0 / 3.0);
-    cfg.integrator = integ;
-    cfg.hydro.softening = std::env::var("EPS").ok().map(|v| v.parse().unwrap());
-    cfg.limits.c_cfl = std::env::var("CFL")
-        .map(|v| v.parse().unwrap())
-        .unwrap_or(0.4);
-    let tend: f64 = std::env::var("TEND")
-        .map(|v| v.parse().unwrap())
-        .unwrap_or(3.0);
-    let p = evrard_particles(ns);
+    let cfg = gas_config(Gravity::Tree { theta: 0.7 }, None, 5.0 / 3.0);
+    let tend = 3.0;
+    let p = evrard_particles(20);
     let n = p.len();
     let mut sim = Sim::new(cfg, p, 0.0).unwrap();
     let e0 = sim.energies();
@@ -570,21 +559,10 @@ pub fn small_impact(n_tar: usize, n_imp: usize, gravity: Gravity) -> (Sim, usize
     use super::eos::TillotsonMaterial as M;
     use super::orbit::ImpactGeometry;
     use super::setup::{build_body, planet_config, BodySpec};
-    use crate::units::{G_SI, M_EARTH_KG};
-    let body = |mass: f64, n: usize| BodySpec {
-        mass,
-        core_fraction: 0.3,
-        core: M::Iron,
-        mantle: M::Dunite,
-        t_core: 1800.0,
-        t_mantle: 1500.0,
-        n_particles: n,
-        thermal: super::setup::ThermalModel::ConstantU,
-        envelope: None,
-    };
+    use crate::units::G_SI;
     let (bt, bi) = (
-        body(0.1 * M_EARTH_KG, n_tar),
-        body(0.025 * M_EARTH_KG, n_imp),
+        BodySpec::earth_like(0.1, n_tar),
+        BodySpec::earth_like(0.025, n_imp),
     );
     let (rt, ri) = (build_body(&bt).unwrap(), build_body(&bi).unwrap());
     let mut tar = rt.particles.clone();
@@ -633,13 +611,6 @@ fn impact_conserves_momenta() {
         let t_end = sim.state.t + t_contact + 1800.0;
         let mut last_t = sim.state.t;
         sim.run_until(t_end, |s| {
-            if std::env::var("SPH_DEBUG").is_ok() && s.state.step % 20 == 0 {
-                let hmax = s.state.particles.h.iter().fold(0.0f64, |a, &b| a.max(b));
-                eprintln!(
-                    "step {} t {:.1} dt {:?} hmax {:.3e}",
-                    s.state.step, s.state.t, s.state.derivs.dt_parts, hmax
-                );
-            }
             let dt = s.state.t - last_t;
             last_t = s.state.t;
             impulse += dt
