@@ -5,7 +5,7 @@
 use sqlx::{Any, Row, Transaction};
 
 use crate::error::StoreError;
-use crate::store::{Backend, CheckpointData, Lease, Store};
+use crate::store::{CheckpointData, ChildRows, Completion, Lease, Store};
 use model::impact::{ImpactRequest, SphOutcome};
 
 /// What [`Store::queue_impact`] did.
@@ -57,6 +57,10 @@ impl Store {
         park: Option<CheckpointData<'_>>,
     ) -> Result<Queued, StoreError> {
         let mut tx = self.begin().await?;
+        if park.is_some() {
+            // Parking is ordered against a child of this job ending (which takes the same lock).
+            self.lock_family(&mut tx, Some(lease.job_id)).await?;
+        }
         self.fence(&mut tx, lease).await?;
         let existing =
             sqlx::query("SELECT job_id FROM impacts WHERE system_id = $1 AND collision_key = $2")
@@ -108,7 +112,7 @@ impl Store {
             )
             .await?;
             // The child may have ended before this parent parked (a replay): wake at once.
-            self.wake_parent_tx(&mut tx, child).await?;
+            self.wake_parent(&mut tx, child).await?;
         }
         tx.commit().await?;
         Ok(queued)
@@ -243,33 +247,22 @@ impl Store {
         Ok(())
     }
 
-    /// The SPH scene TOML of an SPH job.
-    pub(crate) async fn impact_scene(
+    /// The `done` of an SPH child: [`Store::complete`] and its outcome in the child's
+    /// `impacts` row, in one transaction under the lease (the family lock taken first, the
+    /// waiting parent re-queued).
+    pub async fn complete_impact(
         &self,
-        tx: &mut Transaction<'static, Any>,
-        job_id: i64,
-    ) -> Result<Option<String>, StoreError> {
-        Ok(sqlx::query("SELECT scene FROM impacts WHERE job_id = $1")
-            .bind(job_id)
-            .fetch_optional(&mut **tx)
-            .await?
-            .map(|r| r.try_get(0))
-            .transpose()?)
-    }
-
-    /// Writes the outcome of a done SPH job (inside the `done` transaction).
-    pub(crate) async fn complete_impact(
-        &self,
-        tx: &mut Transaction<'static, Any>,
-        job_id: i64,
-        c: &ImpactCompletion,
-        result: &str,
-        wall: f64,
-        cpu: f64,
+        lease: &Lease,
+        c: &Completion,
+        ic: &ImpactCompletion,
     ) -> Result<(), StoreError> {
-        let o = &c.outcome;
+        let Some(mut tx) = self.finish(lease, c).await? else {
+            return Ok(());
+        };
+        let o = &ic.outcome;
         let second = o.second.as_ref();
         let regime = model::impact::outcome::regime_class(o.regime);
+        let (wall, cpu) = (c.wall_seconds, c.cpu_seconds);
         sqlx::query(
             "UPDATE impacts SET status = 'done', regime = $2, m_largest = $3, m_second = $4, \
              core_fraction_largest = $5, core_fraction_second = $6, env_largest = $7, \
@@ -279,7 +272,7 @@ impl Store {
              cpu_seconds = $19, updates_per_second = $20, result = $21, snapshot = $22, \
              snapshot_checksum = $23, error = NULL WHERE job_id = $1",
         )
-        .bind(job_id)
+        .bind(lease.job_id)
         .bind(regime)
         .bind(o.largest.mass)
         .bind(second.map_or(0.0, |s| s.mass))
@@ -293,95 +286,53 @@ impl Store {
         .bind(o.escaping_mass)
         .bind(o.debris)
         .bind(o.time_after_contact_h)
-        .bind(c.n_particles_end)
-        .bind(c.steps)
-        .bind(c.particle_updates)
+        .bind(ic.n_particles_end)
+        .bind(ic.steps)
+        .bind(ic.particle_updates)
         .bind(wall)
         .bind(cpu)
-        .bind(c.particle_updates / wall.max(1e-9))
-        .bind(result)
-        .bind(c.snapshot.as_ref().map(|s| s.0.clone()))
-        .bind(c.snapshot.as_ref().map(|s| s.1.clone()))
-        .execute(&mut **tx)
+        .bind(ic.particle_updates / wall.max(1e-9))
+        .bind(&c.result)
+        .bind(ic.snapshot.as_ref().map(|s| s.0.clone()))
+        .bind(ic.snapshot.as_ref().map(|s| s.1.clone()))
+        .execute(&mut *tx)
         .await?;
-        self.wake_parent_tx(tx, job_id).await
+        tx.commit().await?;
+        Ok(())
     }
+}
 
-    /// A child that ended without an outcome (failed or cancelled): its row says so and its
-    /// parent, if waiting, is re-queued to fall back.
-    pub(crate) async fn child_ended(
+/// An SPH child's scene is in its `impacts` row; its failure or cancellation is written there.
+impl ChildRows for Store {
+    async fn child_scene(
         &self,
         tx: &mut Transaction<'static, Any>,
         job_id: i64,
-        status: &str,
+    ) -> Result<Option<String>, StoreError> {
+        Ok(sqlx::query("SELECT scene FROM impacts WHERE job_id = $1")
+            .bind(job_id)
+            .fetch_optional(&mut **tx)
+            .await?
+            .map(|r| r.try_get(0))
+            .transpose()?)
+    }
+
+    async fn child_ended(
+        &self,
+        tx: &mut Transaction<'static, Any>,
+        job_id: i64,
+        state: &str,
         error: Option<&str>,
     ) -> Result<(), StoreError> {
         sqlx::query(
             "UPDATE impacts SET status = $2, error = COALESCE($3, error) WHERE job_id = $1",
         )
         .bind(job_id)
-        .bind(status)
+        .bind(state)
         .bind(error)
         .execute(&mut **tx)
         .await?;
-        self.wake_parent_tx(tx, job_id).await
-    }
-
-    /// Serialises a parent parking with its children ending (PostgreSQL; SQLite's
-    /// `BEGIN IMMEDIATE` already serialises every write transaction). Without it, under READ
-    /// COMMITTED, a child ending while its parent parks could see the parent still running
-    /// while the parent sees the child unfinished, and nobody would wake the parent. Taken
-    /// first in the transaction, before any row lock, so it cannot deadlock with them.
-    pub(crate) async fn lock_family(
-        &self,
-        tx: &mut Transaction<'static, Any>,
-        parent: Option<i64>,
-    ) -> Result<(), StoreError> {
-        if let (Backend::Postgres, Some(p)) = (self.backend(), parent) {
-            sqlx::query("SELECT COUNT(*) FROM (SELECT pg_advisory_xact_lock(7415202, CAST($1 AS INTEGER))) AS l")
-                .bind(p)
-                .fetch_one(&mut **tx)
-                .await?;
-        }
         Ok(())
-    }
-
-    /// The parent of `job_id`, if it has one.
-    pub(crate) async fn parent_of(
-        &self,
-        tx: &mut Transaction<'static, Any>,
-        job_id: i64,
-    ) -> Result<Option<i64>, StoreError> {
-        Ok(sqlx::query("SELECT parent_id FROM jobs WHERE id = $1")
-            .bind(job_id)
-            .fetch_optional(&mut **tx)
-            .await?
-            .map(|r| r.try_get::<Option<i64>, _>(0))
-            .transpose()?
-            .flatten())
-    }
-
-    /// Re-queues the waiting parent of an ended child (no-op otherwise).
-    async fn wake_parent_tx(
-        &self,
-        tx: &mut Transaction<'static, Any>,
-        child: i64,
-    ) -> Result<(), StoreError> {
-        let parent: Option<i64> = sqlx::query(
-            "UPDATE jobs SET state = 'queued' WHERE state = 'waiting' AND id = \
-             (SELECT parent_id FROM jobs WHERE id = $1 AND state IN ('done', 'failed', 'cancelled')) \
-             RETURNING id",
-        )
-        .bind(child)
-        .fetch_optional(&mut **tx)
-        .await?
-        .map(|r| r.try_get(0))
-        .transpose()?;
-        let Some(parent) = parent else {
-            return Ok(());
-        };
-        self.event(tx, parent, "requeued", &format!("sph job {child} ended"))
-            .await
     }
 }
 

@@ -3,10 +3,10 @@
 //! A database whose newest applied version is above [`latest`] was written by a newer binary:
 //! opening it fails instead of guessing at a schema this code does not know.
 
-use sqlx::{AssertSqlSafe, Row};
+use sqlx::{AnyPool, AssertSqlSafe, Row};
 
+use crate::backend::{Backend, Dialect};
 use crate::error::StoreError;
-use crate::store::{Backend, Store};
 
 struct Migration {
     version: i64,
@@ -49,9 +49,10 @@ pub fn latest() -> i64 {
 
 /// Apply missing migrations in one write transaction (serialised between processes by
 /// `BEGIN IMMEDIATE` on SQLite and an advisory lock on PostgreSQL).
-pub(crate) async fn apply(store: &Store) -> Result<(), StoreError> {
-    let mut tx = store.begin().await?;
-    if store.backend() == Backend::Postgres {
+pub(crate) async fn apply(pool: &AnyPool, backend: Backend) -> Result<(), StoreError> {
+    let d = Dialect::of(backend);
+    let mut tx = d.begin(pool).await?;
+    if backend == Backend::Postgres {
         sqlx::query("SELECT COUNT(*) FROM (SELECT pg_advisory_xact_lock(7415201)) AS l")
             .fetch_one(&mut *tx)
             .await?;
@@ -74,12 +75,12 @@ pub(crate) async fn apply(store: &Store) -> Result<(), StoreError> {
         });
     }
     for m in MIGRATIONS.iter().filter(|m| m.version > current) {
-        let text = match store.backend() {
+        let text = match backend {
             Backend::Sqlite => m.sqlite,
             Backend::Postgres => m.postgres,
         };
         sqlx::raw_sql(AssertSqlSafe(text)).execute(&mut *tx).await?;
-        sqlx::query(store.sql(
+        sqlx::query(d.sql(
             "INSERT INTO schema_migrations (version, name, applied_at) VALUES ($1, $2, {NOW})",
         ))
         .bind(m.version)

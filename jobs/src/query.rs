@@ -14,8 +14,9 @@ use std::time::Duration;
 use serde_json::Value;
 use sqlx::{AssertSqlSafe, Row};
 
+use crate::backend::Backend;
 use crate::error::StoreError;
-use crate::store::{sqlite_path, Backend, OpenMode, Store};
+use crate::store::{sqlite_path, OpenMode, Store};
 
 /// Why a query was refused or failed.
 #[derive(Debug, thiserror::Error)]

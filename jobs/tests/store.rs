@@ -93,7 +93,6 @@ fn completion(result: &str) -> Completion {
         cpu_seconds: 0.4,
         outputs: vec![],
         formation: None,
-        impact: None,
     }
 }
 
@@ -391,4 +390,103 @@ async fn newer_schema_and_bad_urls_are_refused() {
         .unwrap_err();
     assert!(matches!(e, StoreError::Connect { .. }), "{e}");
     assert!(!std::path::Path::new("/nonexistent-dir").exists());
+}
+
+/// A child job of `parent` with an `impacts` row holding its scene (as `queue_impact` writes
+/// it, minus the request), so the child layer's hook has a row to keep.
+async fn child_of(s: &Store, parent: i64, key: i64) -> i64 {
+    let id: i64 = sqlx::query(
+        "INSERT INTO jobs (kind, parent_id, state, max_attempts, created_at) \
+         VALUES ('sph', $1, 'queued', 1, 0) RETURNING id",
+    )
+    .bind(parent)
+    .fetch_one(s.pool())
+    .await
+    .unwrap()
+    .try_get(0)
+    .unwrap();
+    sqlx::query(
+        "INSERT INTO impacts (job_id, parent_job_id, system_id, collision_key, mode, t, target, \
+         impactor, m_target, m_impactor, env_target, env_impactor, gamma, v_ratio, angle, \
+         core_fraction, materials, particles, duration_h, scene, request, pred_regime, \
+         pred_m_largest, pred_m_second, pred_debris) \
+         SELECT $1, id, system_id, $2, 'resolve', 1.0, 'a', 'b', 1.0, 0.1, 0.0, 0.0, 0.1, 1.0, \
+         45.0, 0.3, 'iron/basalt', 100, 1.0, 'child scene', '{}', 'merge', 1.0, 0.0, 0.0 \
+         FROM jobs WHERE id = $3",
+    )
+    .bind(id)
+    .bind(key)
+    .bind(parent)
+    .execute(s.pool())
+    .await
+    .unwrap();
+    id
+}
+
+async fn text(store: &Store, sql: &'static str, id: i64) -> String {
+    sqlx::query(sql)
+        .bind(id)
+        .fetch_one(store.pool())
+        .await
+        .unwrap()
+        .try_get(0)
+        .unwrap()
+}
+
+#[tokio::test]
+async fn a_child_ending_failed_or_cancelled_wakes_its_waiting_parent_and_marks_its_row() {
+    for url in fresh_urls().await {
+        let s = Store::open(&url, OpenMode::Create, 2).await.unwrap();
+        s.submit(&pop("p", "h"), &systems(1)).await.unwrap();
+        let parent = s.claim("w", "P", 60_000, &[]).await.unwrap().unwrap();
+        let pid = parent.lease.job_id;
+        let park = "UPDATE jobs SET state = 'waiting', lease_id = NULL WHERE id = $1";
+        let state = "SELECT state FROM jobs WHERE id = $1";
+        let woken = "SELECT detail FROM job_events WHERE job_id = $1 AND event = 'requeued' \
+                     ORDER BY id DESC LIMIT 1";
+        let impact = "SELECT status || ':' || COALESCE(error, '') FROM impacts WHERE job_id = $1";
+
+        // Failed on its last attempt.
+        let child = child_of(&s, pid, 1).await;
+        sqlx::query(park).bind(pid).execute(s.pool()).await.unwrap();
+        let c = s
+            .claim("w", "C", 60_000, &["sph".into()])
+            .await
+            .unwrap()
+            .unwrap();
+        assert_eq!(c.lease.job_id, child);
+        assert_eq!(
+            c.scene.as_deref(),
+            Some("child scene"),
+            "scene from the impacts row"
+        );
+        assert_eq!(
+            s.fail(&c.lease, "boom").await.unwrap(),
+            AfterFailure::Failed
+        );
+        assert_eq!(text(&s, impact, child).await, "failed:boom");
+        assert_eq!(text(&s, state, pid).await, "queued");
+        assert_eq!(text(&s, woken, pid).await, format!("sph job {child} ended"));
+
+        // Cancelled.
+        let child = child_of(&s, pid, 2).await;
+        sqlx::query(park).bind(pid).execute(s.pool()).await.unwrap();
+        assert_eq!(s.cancel_job(child).await.unwrap(), 1);
+        assert_eq!(text(&s, impact, child).await, "cancelled:");
+        assert_eq!(text(&s, state, pid).await, "queued");
+        assert_eq!(text(&s, woken, pid).await, format!("sph job {child} ended"));
+
+        // Done: the parent wakes with the generic completion too.
+        let child = child_of(&s, pid, 3).await;
+        sqlx::query(park).bind(pid).execute(s.pool()).await.unwrap();
+        let c = s
+            .claim("w", "D", 60_000, &["sph".into()])
+            .await
+            .unwrap()
+            .unwrap();
+        s.complete(&c.lease, &completion("{}")).await.unwrap();
+        assert_eq!(text(&s, state, child).await, "done");
+        assert_eq!(text(&s, state, pid).await, "queued");
+        assert_eq!(text(&s, woken, pid).await, format!("sph job {child} ended"));
+    }
 }

@@ -509,9 +509,14 @@ async fn complete(
         cpu_seconds: cpu,
         outputs,
         formation,
-        impact,
     };
-    retry("complete", || ctx.store.complete(lease, &c)).await?;
+    retry("complete", || async {
+        match &impact {
+            Some(ic) => ctx.store.complete_impact(lease, &c, ic).await,
+            None => ctx.store.complete(lease, &c).await,
+        }
+    })
+    .await?;
     tracing::info!(job = lease.job_id, wall, cpu, "done");
     Ok(Outcome::Done)
 }

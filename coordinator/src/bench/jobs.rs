@@ -128,7 +128,6 @@ async fn claim_complete(db: &Db, n: usize, conc: usize) -> Result<f64> {
                 cpu_seconds: 0.0,
                 outputs: vec![],
                 formation: None,
-                impact: None,
             };
             let mut k = 0u64;
             loop {
