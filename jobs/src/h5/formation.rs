@@ -21,9 +21,10 @@
 //! /disc/output_0000   as in the disc-profiles layout (t attr; r, sigma_g, sigma_s, t_mid)
 //! ```
 
-use super::profiles::{dataset, read_column, read_outputs, write_outputs};
+use super::profiles::{read_outputs, write_outputs};
 use super::{
-    attr_f64, attr_str, create, group, read_attr_f64, read_attr_str, Ctx, H5Error, Result,
+    attr_f64, attr_str, column, create_layout, group, open_layout, read_attr_f64, read_column, Ctx,
+    H5Error, Result,
 };
 use model::disc::Profile;
 use model::planet::track::Phase;
@@ -58,21 +59,10 @@ fn fate_codes() -> String {
         .join(", ")
 }
 
-fn codes(g: &hdf5::Group, name: &str, data: &[u8]) -> Result<()> {
-    let ds = g
-        .new_dataset_builder()
-        .with_data(data)
-        .create(name)
-        .ctx(name)?;
-    attr_str(&ds, "units", "1")
-}
-
 /// Writes the planets' tracks and the disc snapshots to a new file at `path`, replacing any
 /// file there.
 pub fn write(path: &Path, planets: &[PlanetTrack], disc: &[Profile]) -> Result<()> {
-    let f = create(path)?;
-    attr_str(&f, "format", FORMAT)?;
-    attr_f64(&f, "version", VERSION)?;
+    let f = create_layout(path, FORMAT, VERSION)?;
     attr_f64(&f, "n_planets", planets.len() as f64)?;
     attr_f64(&f, "n_disc_outputs", disc.len() as f64)?;
     let pg = group(&f, "planets")?;
@@ -83,12 +73,12 @@ pub fn write(path: &Path, planets: &[PlanetTrack], disc: &[Profile]) -> Result<(
         attr_f64(&g, "n_points", p.samples.len() as f64)?;
         for (name, units, get) in COLUMNS {
             let data: Vec<f64> = p.samples.iter().map(get).collect();
-            dataset(&g, name, &data, units)?;
+            column(&g, name, &data, units)?;
         }
         let phase: Vec<u8> = p.samples.iter().map(|s| s.phase.code()).collect();
-        codes(&g, "phase", &phase)?;
+        column(&g, "phase", &phase, "1")?;
         let fate: Vec<u8> = p.samples.iter().map(|s| s.fate.code()).collect();
-        codes(&g, "fate", &fate)?;
+        column(&g, "fate", &fate, "1")?;
     }
     let dg = group(&f, "disc")?;
     write_outputs(&dg, disc)?;
@@ -97,14 +87,7 @@ pub fn write(path: &Path, planets: &[PlanetTrack], disc: &[Profile]) -> Result<(
 
 /// Reads a file written by [`write`] (planets in name order); checks format and units.
 pub fn read(path: &Path) -> Result<(Vec<PlanetTrack>, Vec<Profile>)> {
-    let f = super::open(path)?;
-    let format = read_attr_str(&f, "format")?;
-    if format != FORMAT {
-        return Err(H5Error::Format(format!(
-            "{}: format {format:?}, expected {FORMAT:?}",
-            path.display()
-        )));
-    }
+    let f = open_layout(path, FORMAT)?;
     let pg = f.group("planets").ctx("planets")?;
     let mut names = pg.member_names().ctx("planets")?;
     names.sort();

@@ -172,6 +172,52 @@ pub fn open_rw(path: &Path) -> Result<hdf5::File> {
     hdf5::File::open_rw(path).ctx(&format!("open {}", path.display()))
 }
 
+/// Create (truncate) a file of a popsynth layout: root attributes `format` (the layout's
+/// name, which [`open_layout`] checks) and `version`.
+pub fn create_layout(path: &Path, format: &str, version: f64) -> Result<hdf5::File> {
+    let f = create(path)?;
+    attr_str(&f, "format", format)?;
+    attr_f64(&f, "version", version)?;
+    Ok(f)
+}
+
+/// Open a file of the popsynth layout `format` read-only; a file whose root `format`
+/// attribute names another layout is refused.
+pub fn open_layout(path: &Path, format: &str) -> Result<hdf5::File> {
+    let f = open(path)?;
+    let found = read_attr_str(&f, "format")?;
+    if found != format {
+        return Err(H5Error::Format(format!(
+            "{}: format {found:?}, expected {format:?}",
+            path.display()
+        )));
+    }
+    Ok(f)
+}
+
+/// Write the column `name` into `g` with its `units` attribute ("1" for pure numbers and
+/// codes), as the popsynth layouts store physical values.
+pub fn column<T: hdf5::H5Type>(g: &hdf5::Group, name: &str, data: &[T], units: &str) -> Result<()> {
+    let ds = g
+        .new_dataset_builder()
+        .with_data(data)
+        .create(name)
+        .ctx(name)?;
+    attr_str(&ds, "units", units)
+}
+
+/// Read the f64 column `name` of `g`, checking its `units` attribute.
+pub fn read_column(g: &hdf5::Group, name: &str, units: &str) -> Result<Vec<f64>> {
+    let ds = g.dataset(name).ctx(name)?;
+    let u = read_attr_str(&ds, "units")?;
+    if u != units {
+        return Err(H5Error::Format(format!(
+            "{name}: units {u:?}, expected {units:?}"
+        )));
+    }
+    ds.read_raw::<f64>().ctx(name)
+}
+
 /// Get or create a group (nested paths "a/b" allowed).
 pub fn group(parent: &hdf5::Group, name: &str) -> Result<hdf5::Group> {
     let mut g = parent.clone();

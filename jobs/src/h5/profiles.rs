@@ -13,7 +13,8 @@
 //! ```
 
 use super::{
-    attr_f64, attr_str, create, group, read_attr_f64, read_attr_str, Ctx, H5Error, Result,
+    attr_f64, attr_str, column, create_layout, group, open_layout, read_attr_f64, read_column, Ctx,
+    Result,
 };
 use model::disc::Profile;
 use std::path::Path;
@@ -23,17 +24,6 @@ pub const FORMAT: &str = "popsynth.disc_profiles";
 /// Layout version.
 pub const VERSION: f64 = 1.0;
 
-/// Writes the f64 column `name` with its `units` attribute into `g` (shared by the layouts
-/// with columns of physical values).
-pub fn dataset(g: &hdf5::Group, name: &str, data: &[f64], units: &str) -> Result<()> {
-    let ds = g
-        .new_dataset_builder()
-        .with_data(data)
-        .create(name)
-        .ctx(name)?;
-    attr_str(&ds, "units", units)
-}
-
 /// Group name of output `k`.
 pub fn group_name(k: usize) -> String {
     format!("output_{k:04}")
@@ -42,9 +32,7 @@ pub fn group_name(k: usize) -> String {
 /// Writes `profiles` (times in yr, r in AU, Σ in g cm⁻², T in K) to a new file at `path`,
 /// replacing any file there.
 pub fn write(path: &Path, profiles: &[Profile]) -> Result<()> {
-    let f = create(path)?;
-    attr_str(&f, "format", FORMAT)?;
-    attr_f64(&f, "version", VERSION)?;
+    let f = create_layout(path, FORMAT, VERSION)?;
     attr_f64(&f, "n_outputs", profiles.len() as f64)?;
     write_outputs(&f, profiles)?;
     f.flush().ctx("flush")
@@ -57,24 +45,12 @@ pub fn write_outputs(parent: &hdf5::Group, profiles: &[Profile]) -> Result<()> {
         let g = group(parent, &group_name(k))?;
         attr_f64(&g, "t", p.t)?;
         attr_str(&g, "t_units", "yr")?;
-        dataset(&g, "r", &p.r, "AU")?;
-        dataset(&g, "sigma_g", &p.sigma_g, "g cm^-2")?;
-        dataset(&g, "sigma_s", &p.sigma_s, "g cm^-2")?;
-        dataset(&g, "t_mid", &p.t_mid, "K")?;
+        column(&g, "r", &p.r, "AU")?;
+        column(&g, "sigma_g", &p.sigma_g, "g cm^-2")?;
+        column(&g, "sigma_s", &p.sigma_s, "g cm^-2")?;
+        column(&g, "t_mid", &p.t_mid, "K")?;
     }
     Ok(())
-}
-
-/// Reads the f64 column `name` of `g`, checking its `units` attribute.
-pub fn read_column(g: &hdf5::Group, name: &str, units: &str) -> Result<Vec<f64>> {
-    let ds = g.dataset(name).ctx(name)?;
-    let u = read_attr_str(&ds, "units")?;
-    if u != units {
-        return Err(H5Error::Format(format!(
-            "{name}: units {u:?}, expected {units:?}"
-        )));
-    }
-    ds.read_raw::<f64>().ctx(name)
 }
 
 /// Reads `n` groups written by [`write_outputs`] under `parent`.
@@ -95,14 +71,7 @@ pub fn read_outputs(parent: &hdf5::Group, n: usize) -> Result<Vec<Profile>> {
 
 /// Reads a file written by [`write`]; checks the format attribute and every unit.
 pub fn read(path: &Path) -> Result<Vec<Profile>> {
-    let f = super::open(path)?;
-    let format = read_attr_str(&f, "format")?;
-    if format != FORMAT {
-        return Err(H5Error::Format(format!(
-            "{}: format {format:?}, expected {FORMAT:?}",
-            path.display()
-        )));
-    }
+    let f = open_layout(path, FORMAT)?;
     let n = read_attr_f64(&f, "n_outputs")? as usize;
     read_outputs(&f, n)
 }

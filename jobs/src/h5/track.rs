@@ -20,7 +20,10 @@
 //!     sigma_s      [n] f64   units = "g cm^-2"
 //! ```
 
-use super::{attr_f64, attr_str, create, read_attr_f64, read_attr_str, Ctx, H5Error, Result};
+use super::{
+    attr_f64, attr_str, column, create_layout, open_layout, read_attr_f64, read_column, Ctx,
+    H5Error, Result,
+};
 use model::planet::track::{Phase, TrackPoint};
 use std::path::Path;
 
@@ -48,52 +51,26 @@ const COLUMNS: [Column; 12] = [
 
 /// Writes `track` to a new file at `path`, replacing any file there.
 pub fn write(path: &Path, track: &[TrackPoint]) -> Result<()> {
-    let f = create(path)?;
-    attr_str(&f, "format", FORMAT)?;
-    attr_f64(&f, "version", VERSION)?;
+    let f = create_layout(path, FORMAT, VERSION)?;
     attr_f64(&f, "n_points", track.len() as f64)?;
     let g = super::group(&f, "track")?;
     attr_str(&g, "phase_codes", "0 solid, 1 attached, 2 detached")?;
     for (name, units, get) in COLUMNS {
         let data: Vec<f64> = track.iter().map(get).collect();
-        let ds = g
-            .new_dataset_builder()
-            .with_data(&data)
-            .create(name)
-            .ctx(name)?;
-        attr_str(&ds, "units", units)?;
+        column(&g, name, &data, units)?;
     }
     let phase: Vec<u8> = track.iter().map(|p| p.phase.code()).collect();
-    let ds = g
-        .new_dataset_builder()
-        .with_data(&phase)
-        .create("phase")
-        .ctx("phase")?;
-    attr_str(&ds, "units", "1")?;
+    column(&g, "phase", &phase, "1")?;
     f.flush().ctx("flush")
 }
 
 /// Reads a file written by [`write`]; checks the format attribute and every unit.
 pub fn read(path: &Path) -> Result<Vec<TrackPoint>> {
-    let f = super::open(path)?;
-    let format = read_attr_str(&f, "format")?;
-    if format != FORMAT {
-        return Err(H5Error::Format(format!(
-            "{}: format {format:?}, expected {FORMAT:?}",
-            path.display()
-        )));
-    }
+    let f = open_layout(path, FORMAT)?;
     let n = read_attr_f64(&f, "n_points")? as usize;
     let g = f.group("track").ctx("track")?;
     let get = |name: &str, units: &str| -> Result<Vec<f64>> {
-        let ds = g.dataset(name).ctx(name)?;
-        let u = read_attr_str(&ds, "units")?;
-        if u != units {
-            return Err(H5Error::Format(format!(
-                "{name}: units {u:?}, expected {units:?}"
-            )));
-        }
-        let v: Vec<f64> = ds.read_raw().ctx(name)?;
+        let v = read_column(&g, name, units)?;
         if v.len() != n {
             return Err(H5Error::Format(format!(
                 "{name}: {} rows, expected {n}",
