@@ -41,8 +41,6 @@ pub use forcing::{Forcing, GasSink, SolidSink, Stirrer, Taken};
 pub use local::{Local, Profile};
 pub use params::{DiscParams, ThermalMode, R0_AU};
 pub use state::{Disc, DISPERSAL_MASS};
-pub(crate) use validate::check;
-pub use validate::ParamError;
 
 #[cfg(test)]
 mod tests;

@@ -4,8 +4,9 @@ use super::grid::Grid;
 use super::solids::PlanetesimalParams;
 use super::sum::{self, Neumaier};
 use super::thermal::{ThermalParams, ThermalTable};
-use super::{photoevap, viscous, DiscParams, ParamError};
+use super::{photoevap, viscous, DiscParams};
 use crate::units::{AU_CM, M_SUN_G, YEAR_S};
+use crate::validation::Invalid;
 use serde::{Deserialize, Serialize};
 
 /// Gas mass below which the disc counts as dispersed, M_sun (thesis seed line 1207).
@@ -59,7 +60,7 @@ pub struct Disc {
 impl Disc {
     /// Builds the initial disc: gas from (3.1)–(3.2), thermal structure, ice line, solids
     /// from (3.3)–(3.4), planetesimal e, i at their drag/self-stirring equilibrium.
-    pub fn new(params: DiscParams) -> Result<Disc, ParamError> {
+    pub fn new(params: DiscParams) -> Result<Disc, Invalid> {
         params.validate()?;
         let thermal = params.thermal_params();
         let grid = Grid::log(params.r_in * AU_CM, params.r_out * AU_CM, params.n_cells);

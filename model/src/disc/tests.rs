@@ -244,7 +244,7 @@ fn bad_parameters_are_rejected_with_field_value_and_range() {
     })
     .unwrap_err();
     assert_eq!(e.field, "disc.alpha");
-    assert_eq!(e.value, 0.5);
+    assert_eq!(e.value, "0.5");
     assert!(e.to_string().contains("[1e-6, 0.1]"));
     let e = Disc::new(DiscParams {
         beta: f64::NAN,

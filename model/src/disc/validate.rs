@@ -1,40 +1,11 @@
 //! Range checks of the disc parameters.
 
 use super::DiscParams;
-
-/// A parameter outside its allowed range.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{field} = {value} is out of range: allowed {range}")]
-pub struct ParamError {
-    /// Field name as written in the scene file.
-    pub field: &'static str,
-    /// The offending value.
-    pub value: f64,
-    /// The allowed range, human-readable.
-    pub range: &'static str,
-}
-
-/// `Ok` when `ok` holds and `value` is finite, else the [`ParamError`] naming `field`.
-pub(crate) fn check(
-    field: &'static str,
-    value: f64,
-    ok: bool,
-    range: &'static str,
-) -> Result<(), ParamError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(ParamError {
-            field,
-            value,
-            range,
-        })
-    }
-}
+use crate::validation::{check, Invalid};
 
 impl DiscParams {
     /// Checks every parameter against its allowed range.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         let p = self;
         check(
             "star.mass",

@@ -23,8 +23,9 @@ pub mod type2;
 #[cfg(test)]
 mod tests;
 
-use crate::disc::{check, opacity, Local, ParamError};
+use crate::disc::{opacity, Local};
 use crate::units::{AU_CM, G_CGS, M_SUN_G, YEAR_S};
+use crate::validation::{check, Invalid};
 pub use damping::DampingModel;
 pub use gap::GapCoefficient;
 use horseshoe::Site;
@@ -90,7 +91,7 @@ impl Default for Params {
 
 impl Params {
     /// Checks every parameter against its allowed range.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         check(
             "migration.gamma",
             self.gamma,
@@ -125,7 +126,7 @@ pub struct Input {
 
 impl Input {
     /// Checks the planet and disc values.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         let l = &self.local;
         check(
             "planet.mass",
@@ -273,7 +274,7 @@ pub struct Type1Details {
 }
 
 /// The saturation and blend ratios at the planet (dimensionless, x_s in AU); needs Σ_g > 0.
-pub fn type1_details(input: &Input, params: &Params) -> Result<Type1Details, ParamError> {
+pub fn type1_details(input: &Input, params: &Params) -> Result<Type1Details, Invalid> {
     params.validate()?;
     input.validate()?;
     let l0 = local0(input, params);
@@ -302,7 +303,7 @@ fn thesis_ratios(s: &Site, params: &Params) -> (f64, f64) {
 
 /// Type I torque Γ/Γ₀ (dimensionless) at the planet for the selected [`TorqueModel`].
 /// Needs Σ_g > 0 (the thermal time scales divide by ρ).
-pub fn type1_torque(input: &Input, params: &Params) -> Result<f64, ParamError> {
+pub fn type1_torque(input: &Input, params: &Params) -> Result<f64, Invalid> {
     params.validate()?;
     input.validate()?;
     let l0 = local0(input, params);
@@ -329,7 +330,7 @@ fn type1_torque_at(l0: &Local0, params: &Params) -> f64 {
 ///
 /// Errors name the first out-of-range field of `params` or `input`. At Σ_g = 0 (and in
 /// the limit Σ_g → 0) every time scale is +∞; the result is never NaN.
-pub fn timescales(input: &Input, params: &Params) -> Result<Timescales, ParamError> {
+pub fn timescales(input: &Input, params: &Params) -> Result<Timescales, Invalid> {
     params.validate()?;
     input.validate()?;
     let l0 = local0(input, params);

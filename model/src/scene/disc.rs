@@ -25,17 +25,11 @@
 
 use super::{from_table, opt, Output, OutputData, RunKind, SceneError, SceneKind};
 use crate::disc::{
-    check, Disc, DiscParams, Forcing, MassBudget, ParamError, Profile, SolidsBudget, Taken,
-    ThermalMode,
+    Disc, DiscParams, Forcing, MassBudget, Profile, SolidsBudget, Taken, ThermalMode,
 };
 use crate::run::{Progress, RunError};
+use crate::validation::check;
 use serde::{Deserialize, Serialize};
-
-impl From<ParamError> for SceneError {
-    fn from(e: ParamError) -> Self {
-        SceneError::invalid(e.field, e.value, e.range)
-    }
-}
 
 /// The `[star]` table, shared with the planet scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -295,12 +289,11 @@ fn from_raw(raw: SceneToml) -> Result<DiscScene, SceneError> {
                     "[0, t_end] yr",
                 )?;
                 if i > 0 && t <= times[i - 1] {
-                    return Err(ParamError {
-                        field: "output.times",
-                        value: t,
-                        range: "strictly increasing",
-                    }
-                    .into());
+                    return Err(SceneError::invalid(
+                        "output.times",
+                        t,
+                        "strictly increasing",
+                    ));
                 }
             }
             times

@@ -30,6 +30,7 @@ pub use shooting::{
 pub use structure::{IntegrationFailure, Shell};
 
 use crate::disc::Local;
+use crate::validation::Invalid;
 use serde::{Deserialize, Serialize};
 
 /// Envelope model parameters.
@@ -174,15 +175,8 @@ pub struct Stats {
 #[derive(Clone, Debug, PartialEq, thiserror::Error, Serialize, Deserialize)]
 pub enum EnvelopeError {
     /// An input is outside its allowed range.
-    #[error("invalid envelope input {field} = {value}: must be {allowed}")]
-    InvalidInput {
-        /// Field name.
-        field: String,
-        /// Value given.
-        value: f64,
-        /// Allowed range.
-        allowed: String,
-    },
+    #[error("envelope input: {0}")]
+    InvalidInput(#[from] Invalid),
     /// The core is larger than the outer radius (3.10): no envelope can exist (cm).
     #[error("core radius {core_radius:e} cm is not inside the outer radius {outer_radius:e} cm")]
     CoreAboveOuterRadius {
@@ -229,7 +223,7 @@ impl EnvelopeError {
     /// Short reason name for counting failures.
     pub fn reason(&self) -> &'static str {
         match self {
-            EnvelopeError::InvalidInput { .. } => "invalid_input",
+            EnvelopeError::InvalidInput(_) => "invalid_input",
             EnvelopeError::CoreAboveOuterRadius { .. } => "core_above_outer_radius",
             EnvelopeError::Supercritical { .. } => "supercritical",
             EnvelopeError::NoDetachedRadius { .. } => "no_detached_radius",
@@ -242,15 +236,7 @@ impl EnvelopeError {
 }
 
 pub(crate) fn check(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), EnvelopeError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(EnvelopeError::InvalidInput {
-            field: field.to_string(),
-            value,
-            allowed: allowed.to_string(),
-        })
-    }
+    Ok(crate::validation::check(field, value, ok, allowed)?)
 }
 
 /// Validates parameters, planet and disc conditions.
