@@ -225,7 +225,7 @@ pub fn run_scene_observed(
         bar.set_position(((stage(&run).sim.state.t - t_start) / 60.0) as u64);
         match sig.swap(SIG_NONE, Ordering::SeqCst) {
             SIG_USR1 => {
-                // Off-schedule save: no post-processing (thesis line 2030).
+                // Off-schedule save: no post-processing [E17 §6.4.2].
                 snaps.push(save(&run, 9000 + snaps.len(), None)?);
             }
             SIG_TERM => {

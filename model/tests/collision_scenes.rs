@@ -1,7 +1,7 @@
 //! Scene tests (issue 4): one N-body scene per collision regime runs end to end, and its event
 //! record shows the expected regime, the remnant masses and the debris; names, body count and
 //! the booked energy stay consistent. Bodies given an `envelope_mass` reach the envelope-rich
-//! model (thesis §4.8) above 1 % of their mass.
+//! model [E17 §5.5] above 1 % of their mass.
 
 use model::collision::{setup_pair, setup_relative, CollisionModel};
 use model::scene::{Scene, SceneRun};

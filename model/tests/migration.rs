@@ -1,4 +1,4 @@
-//! Migration and damping acceptance tests (issue 6, formation-model.md §6).
+//! Migration and damping acceptance tests (issue 6, [E17 §3.3]).
 
 use model::disc::Local;
 use model::migration::{
@@ -50,7 +50,7 @@ fn ttw02_input() -> Input {
 }
 
 /// Tanaka, Takeuchi & Ward (2002): τ_a = 6.93e4 yr for the MMSN-like case
-/// (literature.md §3.4), through the same Γ₀ / τ_mig,0 path as the Paardekooper torques.
+/// (decision M8), through the same Γ₀ / τ_mig,0 path as the Paardekooper torques.
 #[test]
 fn tanaka_takeuchi_ward_2002_rate() {
     let p = Params {
@@ -450,7 +450,7 @@ fn params_round_trip_through_toml() {
 }
 
 /// The thesis saturation switch and PBK11 share one physical ratio:
-/// s₂ = τ_visc/τ_lib = (27/16) p_ν² γ_eff^(3/4) (literature.md §3.2; the γ_eff factor from
+/// s₂ = τ_visc/τ_lib = (27/16) p_ν² γ_eff^(3/4) (decision M5; the γ_eff factor from
 /// PBK11's narrower horseshoe x_s ∝ γ_eff^(−1/4)).
 #[test]
 fn saturation_ratio_matches_pbk11_p_nu() {

@@ -1,4 +1,4 @@
-//! Disc forces (thesis eq. 4.7–4.9) against their analytic decay laws, for every
+//! Disc forces [E17 (4.7)–(4.9)] against their analytic decay laws, for every
 //! integrator.
 mod common;
 

@@ -2,7 +2,7 @@
 //! 10 g cm⁻², 100 km planetesimals, no migration. Three phases; crossover mass within
 //! 25 % of 16 M⊕ and crossover time within a factor 1.5 of 7.6 Myr.
 //!
-//! Method differences (docs/decisions.md § Planet growth): the J1 nebula (T = 150 K,
+//! Method differences (decision G13): the J1 nebula (T = 150 K,
 //! ρ = 5e-11 g cm⁻³) is approximated by the model disc with T_b = 100 K (its allowed
 //! maximum) and a gas mass that gives ρ_mid ≈ 5e-11 at 5.2 AU; no ice step; planetesimal
 //! random velocities prescribed at ẽ = 2, ĩ = 1 (Pollack et al. prescribe them, the Fortier

@@ -38,7 +38,7 @@ const T_EXTRAPOLATE: f64 = 1e7;
 
 /// The ensemble's embryo range (AU) and count. Compact, so that orbits cross and bodies
 /// collide within the ensemble's run: with the thesis placement (0.2–20 AU) and a 1 AU inner
-/// edge the first collisions come after 2–3e5 yr (seed line 1207) and are few.
+/// edge the first collisions come after 2–3e5 yr [E17 §5.2] and are few.
 const ENSEMBLE_A_MIN: f64 = 1.0;
 const ENSEMBLE_A_MAX: f64 = 2.0;
 const ENSEMBLE_EMBRYOS: usize = 10;

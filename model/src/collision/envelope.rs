@@ -1,4 +1,4 @@
-//! Corrected old model for envelope-rich pairs (thesis §4.8, spec §2.3 and §4.8): the cores
+//! Corrected old model for envelope-rich pairs ([E17 §4.1.1, §5.5]): the cores
 //! merge perfectly; the smaller body's envelope is always lost; the bigger body keeps its
 //! envelope when the impact energy does not exceed the envelope's binding energy.
 
@@ -7,7 +7,7 @@ use super::{
     Remnant,
 };
 
-/// One-shell estimate of eq. 4.5 when no binding energy is supplied: the envelope as a single
+/// One-shell estimate of [E17 (4.5)] when no binding energy is supplied: the envelope as a single
 /// shell of mass m_env on the core at the body's radius, |E| = G (m_core + m_env/2) m_env / R.
 /// The detection radius is smaller than the envelope's outer radius, so this overestimates
 /// |E_bind| (the envelope is kept more readily); the outcome flags that it was estimated.

@@ -1,6 +1,6 @@
-//! Impact geometry from N-body states with the two-body correction (spec §1.2), and the
+//! Impact geometry from N-body states with the two-body correction [E17 §5.5], and the
 //! inverse problem: a pair set up at a distance for a given impact speed and angle (§6.6.3,
-//! eqs. 6.79–6.101 with the errata of §9).
+//! [E17 (6.79)–(6.101)] with the errata of decisions § Collisions).
 
 use serde::{Deserialize, Serialize};
 
@@ -15,15 +15,15 @@ pub struct ImpactQuantities {
     pub v: [f64; 3],
     /// |r| at the call.
     pub separation: f64,
-    /// Contact distance r_tar + r_imp (eq. 5.2).
+    /// Contact distance r_tar + r_imp [E17 (5.2)].
     pub r_coll: f64,
-    /// μ = G (m_tar + m_imp) (eq. 5.4), m³ s⁻² or AU³ yr⁻².
+    /// μ = G (m_tar + m_imp) [E17 (5.4)], m³ s⁻² or AU³ yr⁻².
     pub mu: f64,
     /// Impact speed at r_coll from two-body energy conservation.
     pub v_coll: f64,
-    /// Mutual escape speed at contact, eq. 5.3.
+    /// Mutual escape speed at contact, [E17 (5.3)].
     pub v_esc: f64,
-    /// v∞² = |v|² − 2μ/|r| (eq. 5.6); negative for a bound pair.
+    /// v∞² = |v|² − 2μ/|r| [E17 (5.6)]; negative for a bound pair.
     pub v_inf_sq: f64,
     /// b = |r × v| / (r_coll v_coll), clamped to [0, 1].
     pub b: f64,
@@ -34,7 +34,7 @@ pub struct ImpactQuantities {
 }
 
 /// Impact quantities of `target` and `impactor` with gravitational constant `g`. Bodies need not
-/// be at exact contact: the relative two-body orbit is followed to r_coll (spec §1.2).
+/// be at exact contact: the relative two-body orbit is followed to r_coll [E17 §5.5].
 ///
 /// Errors with [`CollisionError::NoContact`] when the bodies are apart and the orbit never
 /// reaches contact (b > 1).
@@ -114,7 +114,7 @@ pub fn impact_quantities(
 
 /// Relative state (impactor − target) at distance `r0` on the incoming branch of the two-body
 /// orbit that reaches contact `r_coll` with speed `v_coll` and impact parameter `b = sin θ`.
-/// §6.6.3 eqs. 6.80–6.97 with the errata: h = r_coll v_coll b (6.82/6.85), e² = 1 + 2εh²/μ²
+/// [E17 §6.6.3], [E17 (6.80)–(6.97)] with the errata: h = r_coll v_coll b (6.82/6.85), e² = 1 + 2εh²/μ²
 /// (6.87); the orbit lies in the x–y plane with h along −z. Units: those of `mu` (G M).
 pub fn setup_relative(
     mu: f64,
@@ -152,10 +152,10 @@ pub fn setup_relative(
     }
     let v0 = v0_sq.sqrt();
     if h == 0.0 {
-        // Head-on (L2207): along the principal axis, moving towards the target.
+        // Head-on [E17 §6.6.3]: along the principal axis, moving towards the target.
         return Ok(([r0, 0.0, 0.0], [-v0, 0.0, 0.0]));
     }
-    // β0: flight-path angle from the local horizontal, cos β0 = h/(r0 v0) (errata 6.82, 6.85).
+    // β0: flight-path angle from the local horizontal, cos β0 = h/(r0 v0) ([E17 (6.82)], [E17 (6.85)] errata).
     let beta0 = libm::acos((h / (r0 * v0)).min(1.0));
     let p = h * h / mu; // 6.86
     let e = (1.0 + 2.0 * eps * h * h / (mu * mu)).max(0.0).sqrt(); // 6.87 corrected
@@ -172,7 +172,7 @@ pub fn setup_relative(
     let mut alpha = f0 - f_ref; // 6.94
     let mut gam = alpha - (std::f64::consts::FRAC_PI_2 + beta0); // 6.95
     if alpha < 0.0 {
-        // L2173: reverse the sign of both angles.
+        // [E17 §6.6.3]: reverse the sign of both angles.
         alpha = -alpha;
         gam = -gam;
     }
@@ -183,7 +183,7 @@ pub fn setup_relative(
 }
 
 /// A target–impactor pair about a centre of mass at `x_cm` moving with `v_cm`, with relative
-/// state `(r, v)` (impactor − target), using the corrected factors of eqs. 6.98–6.101:
+/// state `(r, v)` (impactor − target), using the corrected factors of [E17 (6.98)–(6.101)]:
 /// x_tar = x_cm − (m_imp/M) r, x_imp = x_cm + (m_tar/M) r.
 pub fn setup_pair(
     target: (f64, f64),

@@ -1,9 +1,9 @@
 //! Collision outcome models for the N-body: perfect merging, Leinhardt & Stewart (2012) as
-//! adapted in thesis §5.5 (`ls2012`), and `ls2012` plus graze-and-merge (`sl2012`, Stewart &
+//! adapted in [E17 §5.5] (`ls2012`), and `ls2012` plus graze-and-merge (`sl2012`, Stewart &
 //! Leinhardt 2012 with the Genda et al. 2012 criterion). Envelope-rich pairs (more than 1 % of
-//! either body's mass in its envelope) use the corrected old model of thesis §4.8.
+//! either body's mass in its envelope) use the corrected old model of [E17 §4.1.1, §5.5].
 //!
-//! Spec: `shared/spec/collisions.md` (errata table §9 applied throughout). Every quantity is
+//! Decisions D1–D16 (the printed errors corrected throughout). Every quantity is
 //! in the caller's unit system ([`Units`]): SI (kg, m, m s⁻¹, J) or AU, M_sun, Gaussian year
 //! (M_sun AU² yr⁻² for energies). Outcomes come back in the same units and frame.
 //!
@@ -75,7 +75,7 @@ pub enum CollisionModel {
     /// Perfect merging of every contact (mass, momentum and centre of mass kept).
     #[default]
     Merge,
-    /// Leinhardt & Stewart 2012 as adapted in thesis §5.5.
+    /// Leinhardt & Stewart 2012 as adapted in [E17 §5.5].
     Ls2012,
     /// `ls2012` plus the graze-and-merge regime (Stewart & Leinhardt 2012, Genda et al. 2012).
     Sl2012,
@@ -95,7 +95,7 @@ pub struct Body {
     /// Envelope mass (kg or M_sun), part of `mass`; absent means none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope_mass: Option<f64>,
-    /// Envelope binding energy, eq. 4.5 (J or M_sun AU² yr⁻²); its magnitude is used. When
+    /// Envelope binding energy, [E17 (4.5)] (J or M_sun AU² yr⁻²); its magnitude is used. When
     /// absent, the envelope model estimates it (see [`EnvelopeOutcome::binding_energy_estimated`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope_binding_energy: Option<f64>,
@@ -116,34 +116,34 @@ impl Body {
 }
 
 /// Tunable constants of the scaling-law models. Defaults are LS12's / the thesis' values with
-/// the decisions of issue 4 (D1: π in eq. 5.18 is built in; D2: μ̄ = 0.36).
+/// the decisions of issue 4 (D1: π in [E17 (5.18)] is built in; D2: μ̄ = 0.36).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
-    /// c*, dimensionless material constant of eq. 5.18 (LS12: 1.9 for planets).
+    /// c*, dimensionless material constant of [E17 (5.18)] (LS12: 1.9 for planets).
     pub c_star: f64,
     /// μ̄, velocity exponent of the coupling parameter (LS12 fit 0.36; thesis 1/3).
     pub mu_bar: f64,
-    /// Slope s of the universal law, eq. 5.21 (0.5).
+    /// Slope s of the universal law, [E17 (5.21)] (0.5).
     pub s: f64,
-    /// β, slope of the cumulative fragment size distribution, eq. 5.23 (2.85).
+    /// β, slope of the cumulative fragment size distribution, [E17 (5.23)] (2.85).
     pub beta: f64,
-    /// N_lr of eq. 5.23 (1).
+    /// N_lr of [E17 (5.23)] (1).
     pub n_lr: f64,
-    /// N_slr of eq. 5.23 (2).
+    /// N_slr of [E17 (5.23)] (2).
     pub n_slr: f64,
     /// Largest-remnant fraction M_lr/M_tot at the super-catastrophic onset (0.1).
     pub supercat_lr_fraction: f64,
     /// Exponent η of the super-catastrophic power law, LS12 eq. 44 (−1.5).
     pub eta: f64,
-    /// Remnants are placed at this factor times the contact distance (1.01, thesis L1378).
+    /// Remnants are placed at this factor times the contact distance (1.01, [E17 §5.5]).
     pub separation_factor: f64,
     /// Envelope fraction above which the envelope-rich model applies (0.01, D8: exactly 1 %
     /// goes to LS12).
     pub envelope_fraction_max: f64,
     /// Minimum remnant mass in Earth masses; lighter remnants become debris (one Moon mass).
     pub min_remnant_mass_earth: f64,
-    /// ρ₁ of eq. 5.18 in kg m⁻³ (1000).
+    /// ρ₁ of [E17 (5.18)] in kg m⁻³ (1000).
     pub rho1_kg_m3: f64,
     /// Density of the sphere R′ in v′_esc (D3): the target's bulk density (default) or ρ₁.
     pub v_esc_prime_density: VEscPrimeDensity,
@@ -157,7 +157,7 @@ pub enum VEscPrimeDensity {
     #[default]
     Target,
     /// LS12's reference density ρ₁ (`rho1_kg_m3`); makes v′_esc < v_esc when α < 1 for rocky
-    /// bodies, as thesis L1327 describes.
+    /// bodies, as [E17 §5.5] describes.
     Rho1,
 }
 
@@ -182,7 +182,7 @@ impl Default for Params {
 }
 
 impl Params {
-    /// The thesis' parameter set (μ̄ = 1/3, so the exponent of eq. 5.19 is exactly 1).
+    /// The thesis' parameter set (μ̄ = 1/3, so the exponent of [E17 (5.19)] is exactly 1).
     pub fn thesis() -> Self {
         Params {
             mu_bar: 1.0 / 3.0,
@@ -295,36 +295,36 @@ pub enum Regime {
     GrazeAndMerge,
     /// Grazing impact below the erosion threshold: target kept, impactor survives (reduced).
     HitAndRun,
-    /// Partial accretion (m_lr > m_tar) or erosion (m_lr < m_tar), eq. 5.21 and 5.23.
+    /// Partial accretion (m_lr > m_tar) or erosion (m_lr < m_tar), [E17 (5.21)] and [E17 (5.23)].
     Disruption,
     /// Q_R above Q_RS: one small remnant from the power law, LS12 eq. 44.
     SuperCatastrophic,
-    /// Envelope-rich pair: corrected old model (thesis §4.8), cores merge.
+    /// Envelope-rich pair: corrected old model [E17 §5.5], cores merge.
     EnvelopeMerge,
 }
 
 /// Impact diagnostics of one collision (in the call's units; Q in J kg⁻¹ or AU² yr⁻²).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Diagnostics {
-    /// γ = m_imp/m_tar (eq. 5.1).
+    /// γ = m_imp/m_tar [E17 (5.1)].
     pub gamma: f64,
     /// Impact speed at contact after the two-body correction (m s⁻¹ or AU yr⁻¹).
     pub v_imp: f64,
-    /// Mutual escape speed at contact, eq. 5.3.
+    /// Mutual escape speed at contact, [E17 (5.3)].
     pub v_esc: f64,
     /// v_imp / v_esc.
     pub v_imp_over_v_esc: f64,
-    /// Relative speed at infinity, eq. 5.6; 0 for a bound pair.
+    /// Relative speed at infinity, [E17 (5.6)]; 0 for a bound pair.
     pub v_inf: f64,
     /// Whether the pair is gravitationally bound (negative two-body energy).
     pub bound: bool,
-    /// Impact parameter b = sin θ at contact (eq. 5.5), in [0, 1].
+    /// Impact parameter b = sin θ at contact [E17 (5.5)], in [0, 1].
     pub b: f64,
     /// Impact angle θ in rad (0 head-on).
     pub theta: f64,
     /// Separation at the call (m or AU); the contact distance is `r_coll`.
     pub separation: f64,
-    /// Contact distance r_tar + r_imp (eq. 5.2).
+    /// Contact distance r_tar + r_imp [E17 (5.2)].
     pub r_coll: f64,
     /// Whether the relative orbit reaches r_coll. False only for an overlapping bound pair
     /// whose orbit stays inside contact; such a pair always merges.
@@ -349,12 +349,12 @@ pub struct Remnant {
     pub envelope_mass: f64,
 }
 
-/// Result of the envelope-rich model (thesis §4.8 with D4).
+/// Result of the envelope-rich model ([E17 §5.5] with D4).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EnvelopeOutcome {
     /// E_coll = ½ m_small v_imp² (D4), J or M_sun AU² yr⁻².
     pub impact_energy: f64,
-    /// |E_bind| of the more massive body's envelope (eq. 4.5).
+    /// |E_bind| of the more massive body's envelope [E17 (4.5)].
     pub binding_energy: f64,
     /// True when `binding_energy` is the one-shell estimate, not an input.
     pub binding_energy_estimated: bool,
@@ -441,7 +441,7 @@ impl Resolver {
         self.params.validate()?;
         validate_body("target", a)?;
         validate_body("impactor", b)?;
-        // The target is the more massive body; on a tie the first one (spec §0).
+        // The target is the more massive body; on a tie the first one (D8).
         let (target, impactor, target_index) = if b.mass > a.mass {
             (b, a, 1)
         } else {

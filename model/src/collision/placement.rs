@@ -1,4 +1,4 @@
-//! Remnant placement (spec §4.6) with the improvement thesis L1386 names: the remnants'
+//! Remnant placement [E17 §5.5] with the improvement the thesis names there (decision D9): the remnants'
 //! relative state follows the pre-impact two-body orbit out to a separation beyond contact,
 //! and remnants plus debris keep the pair's centre-of-mass position and momentum.
 
@@ -12,7 +12,7 @@ use super::{
 /// through `(r, v)` with gravitational parameter `mu` (units of the call). `None` when the
 /// orbit cannot reach `r0` (bound, apocentre inside it).
 ///
-/// Equivalent to eqs. 5.24–5.28 with the corrected eccentricity vector (errata 5.25), but
+/// Equivalent to [E17 (5.24)–(5.28)] with the corrected eccentricity vector ([E17 (5.25)] erratum), but
 /// written with (e cos f, e sin f) = (p/r − 1, (h/μ) ṙ) at both points and the rotation between
 /// them, so it stays accurate for nearly head-on (e → 1, p → 0) and nearly circular (e → 0)
 /// orbits and needs no trigonometric call.

@@ -1,5 +1,5 @@
-//! Leinhardt & Stewart (2012) scaling laws as adapted in thesis §5.5 (spec §4.2–4.5), the
-//! LS12 pieces the thesis uses without printing (spec §5), and the graze-and-merge criterion
+//! Leinhardt & Stewart (2012) scaling laws as adapted in [E17 §5.5], the
+//! LS12 pieces the thesis uses without printing, and the graze-and-merge criterion
 //! of Genda, Kokubo & Ida (2012) used by Stewart & Leinhardt (2012).
 //!
 //! Energies per unit mass (Q) are in the caller's units: J kg⁻¹ or AU² yr⁻².
@@ -12,23 +12,23 @@ use std::f64::consts::PI;
 /// Scaling-law diagnostics of one collision (Q in J kg⁻¹ or AU² yr⁻²).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ScalingResult {
-    /// Interacting fraction of the impactor, eq. 5.15/5.16.
+    /// Interacting fraction of the impactor, [E17 (5.15)]/[E17 (5.16)].
     pub alpha: f64,
-    /// Critical impact parameter r_tar/r_coll, eq. 5.17.
+    /// Critical impact parameter r_tar/r_coll, [E17 (5.17)].
     pub b_crit: f64,
     /// b > b_crit.
     pub grazing: bool,
     /// Escape speed of the interacting mass, LS12 eq. 55 (D3: R′ at the target's density).
     pub v_esc_prime: f64,
-    /// Q_R, eq. 5.14.
+    /// Q_R, [E17 (5.14)].
     pub q_r: f64,
-    /// Q*_RD for γ = 1, eq. 5.18 with π (D1).
+    /// Q*_RD for γ = 1, [E17 (5.18)] with π (D1).
     pub q_rd_star_gamma1: f64,
-    /// Q*_RD for this γ, eq. 5.19.
+    /// Q*_RD for this γ, [E17 (5.19)].
     pub q_rd_star: f64,
-    /// Q*′_RD, eq. 5.20; absent when nothing of the impactor interacts (b = 1).
+    /// Q*′_RD, [E17 (5.20)]; absent when nothing of the impactor interacts (b = 1).
     pub q_rd_star_prime: Option<f64>,
-    /// Erosion onset Q_RE (eq. 5.22 generalised to any s); absent when Q*′ is.
+    /// Erosion onset Q_RE ([E17 (5.22)] generalised to any s); absent when Q*′ is.
     pub q_re: Option<f64>,
     /// Super-catastrophic onset Q_RS (1.8 Q*′ for the defaults); absent when Q*′ is.
     pub q_rs: Option<f64>,
@@ -46,7 +46,7 @@ pub struct ScalingResult {
     pub m_slr_law: f64,
 }
 
-/// The hit-and-run reverse impact (spec §5.1, literature §9.5): the impactor is hit by the
+/// The hit-and-run reverse impact (LS12 eqs. 46–50, decision D10): the impactor is hit by the
 /// target material that intersects its path.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ReverseImpact {
@@ -97,7 +97,7 @@ pub(crate) struct Evaluation {
     pub plan: Plan,
 }
 
-/// α of eq. 5.15 with the full-interaction branch of eq. 5.16 (l ≥ 2 r_imp), in [0, 1].
+/// α of [E17 (5.15)] with the full-interaction branch of [E17 (5.16)] (l ≥ 2 r_imp), in [0, 1].
 pub fn interacting_fraction(r_coll: f64, r_imp: f64, b: f64) -> f64 {
     let l = r_coll * (1.0 - b);
     if l >= 2.0 * r_imp {
@@ -106,14 +106,14 @@ pub fn interacting_fraction(r_coll: f64, r_imp: f64, b: f64) -> f64 {
     (l * l * (3.0 * r_imp - l) / (4.0 * r_imp * r_imp * r_imp)).clamp(0.0, 1.0)
 }
 
-/// Q*_RD for an equal-mass head-on impact, eq. 5.18 with π (D1, LS12 eq. 28):
+/// Q*_RD for an equal-mass head-on impact, [E17 (5.18)] with π (D1, LS12 eq. 28):
 /// c* (4/5) π ρ₁ G R_C1², R_C1 the radius of `m_tot` at density ρ₁.
 pub fn q_rd_star_gamma1(m_tot: f64, rho1: f64, g: f64, c_star: f64) -> f64 {
     let r_c1 = libm::cbrt(3.0 * m_tot / (4.0 * PI * rho1));
     c_star * 0.8 * PI * rho1 * g * r_c1 * r_c1
 }
 
-/// The γ factor of eq. 5.19, ((γ+1)²/(4γ))^(2/(3μ̄) − 1); symmetric in γ ↔ 1/γ.
+/// The γ factor of [E17 (5.19)], ((γ+1)²/(4γ))^(2/(3μ̄) − 1); symmetric in γ ↔ 1/γ.
 pub fn gamma_factor(gamma: f64, mu_bar: f64) -> f64 {
     if gamma == 1.0 {
         return 1.0;
@@ -124,7 +124,7 @@ pub fn gamma_factor(gamma: f64, mu_bar: f64) -> f64 {
     )
 }
 
-/// (m′_r/m_r)^(2 − 3μ̄/2), the inverse of the oblique factor of eq. 5.20, so that
+/// (m′_r/m_r)^(2 − 3μ̄/2), the inverse of the oblique factor of [E17 (5.20)], so that
 /// Q_R/Q*′_RD = (Q_R/Q*_RD) × this, finite (zero) when nothing interacts.
 pub fn inverse_angle_factor(m_r: f64, m_r_prime: f64, mu_bar: f64) -> f64 {
     if m_r_prime == m_r {
@@ -133,18 +133,18 @@ pub fn inverse_angle_factor(m_r: f64, m_r_prime: f64, mu_bar: f64) -> f64 {
     libm::pow(m_r_prime / m_r, 2.0 - 1.5 * mu_bar)
 }
 
-/// M_lr/M_tot of the universal law, eq. 5.21: −s (q − 1) + ½, q = Q_R/Q*′_RD.
+/// M_lr/M_tot of the universal law, [E17 (5.21)]: −s (q − 1) + ½, q = Q_R/Q*′_RD.
 pub fn universal_lr_fraction(q: f64, s: f64) -> f64 {
     -s * (q - 1.0) + 0.5
 }
 
-/// q = Q_R/Q*′_RD where eq. 5.21 gives M_lr/M_tot = `fraction` (eq. 5.22 at m_tar/M, the
+/// q = Q_R/Q*′_RD where [E17 (5.21)] gives M_lr/M_tot = `fraction` ([E17 (5.22)] at m_tar/M, the
 /// super-catastrophic onset at 0.1).
 pub fn q_at_lr_fraction(fraction: f64, s: f64) -> f64 {
     1.0 + (0.5 - fraction) / s
 }
 
-/// q = Q_RE/Q*′_RD, the erosion onset where eq. 5.21 gives M_lr = m_tar (eq. 5.22 for s = ½:
+/// q = Q_RE/Q*′_RD, the erosion onset where [E17 (5.21)] gives M_lr = m_tar ([E17 (5.22)] for s = ½:
 /// 2γ/(γ+1)). Written as ((2s−1) m_tar + (2s+1) m_imp)/(2s M) to avoid cancellation at small γ.
 pub fn q_erosion(m_tar: f64, m_imp: f64, s: f64) -> f64 {
     ((2.0 * s - 1.0) * m_tar + (2.0 * s + 1.0) * m_imp) / (2.0 * s * (m_tar + m_imp))
@@ -155,12 +155,12 @@ pub fn supercat_lr_fraction(q: f64, q_s: f64, f_sc: f64, eta: f64) -> f64 {
     f_sc * libm::pow(q / q_s, eta)
 }
 
-/// M_slr/M_tot of eq. 5.23 (thesis form): (3 − β)(1 − N_lr M_lr/M_tot)/(N_slr β).
+/// M_slr/M_tot of [E17 (5.23)] (thesis form): (3 − β)(1 − N_lr M_lr/M_tot)/(N_slr β).
 pub fn slr_fraction(lr_fraction: f64, p: &Params) -> f64 {
     (3.0 - p.beta) * (1.0 - p.n_lr * lr_fraction) / (p.n_slr * p.beta)
 }
 
-/// Genda et al. (2012) critical speed v_cr/v_esc for graze-and-merge (literature §9.9):
+/// Genda et al. (2012) critical speed v_cr/v_esc for graze-and-merge (decision D13):
 /// c₁ΓΘ^{5/2} + c₂Γ + c₃Θ^{5/2} + c₄, Γ = ((M₁−M₂)/(M₁+M₂))², Θ = 1 − b.
 pub fn graze_merge_critical_velocity(m_tar: f64, m_imp: f64, b: f64) -> f64 {
     const C1: f64 = 2.43;
@@ -173,7 +173,7 @@ pub fn graze_merge_critical_velocity(m_tar: f64, m_imp: f64, b: f64) -> f64 {
     C1 * big_gamma * t52 + C2 * big_gamma + C3 * t52 + C4
 }
 
-/// Mass of the target in the impactor's path (literature §9.5, LS12 eqs. 46–50) with the
+/// Mass of the target in the impactor's path (LS12 eqs. 46–50, decision D10) with the
 /// density factor the dimensions need: ρ_tar A_int L_int, capped at the target mass.
 pub fn interacting_target_mass(m_tar: f64, r_tar: f64, r_imp: f64, b: f64) -> f64 {
     let r_coll = r_tar + r_imp;
@@ -186,7 +186,7 @@ pub fn interacting_target_mass(m_tar: f64, r_tar: f64, r_imp: f64, b: f64) -> f6
     (rho_tar * a_int.max(0.0) * l_int).min(m_tar)
 }
 
-/// Evaluates the LS12 regime and the remnant masses (spec §4.5). `rho1` and `g` in the call's
+/// Evaluates the LS12 regime and the remnant masses [E17 §5.5]. `rho1` and `g` in the call's
 /// units; `graze_merge` enables the `sl2012` regime.
 pub(crate) fn evaluate(
     target: &Body,
@@ -300,9 +300,9 @@ pub(crate) fn evaluate(
     Evaluation { result, plan }
 }
 
-/// Second remnant of a hit-and-run from the LS12 reverse impact (spec §5.1), capped at m_imp.
+/// Second remnant of a hit-and-run from the LS12 reverse impact (decision D10), capped at m_imp.
 /// Decision: the reverse impact is head-on (α_rev = 1), because the interacting mass already
-/// encodes the geometry; Q*_RD of eq. 5.18 uses the reverse pair's total mass.
+/// encodes the geometry; Q*_RD of [E17 (5.18)] uses the reverse pair's total mass.
 fn hit_and_run_slr(
     target: &Body,
     impactor: &Body,

@@ -1,4 +1,4 @@
-//! Unit tests: spec §4.9 identities and limits, regime-boundary continuity (jumps documented),
+//! Unit tests: identities and limits of the [E17 §5.5] equations, regime-boundary continuity (jumps documented),
 //! the equal-mass head-on closed form, placement, errors and serde names.
 
 use super::scaling::*;
@@ -71,7 +71,7 @@ fn universal_law_identities() {
 fn interacting_fraction_limits() {
     let (rt, ri) = (2.0, 1.0);
     let rc = rt + ri;
-    // l = 2 r_imp ⇔ b = (r_t − r_i)/(r_t + r_i): both branches give 1 (eq. 5.16 continuity).
+    // l = 2 r_imp ⇔ b = (r_t − r_i)/(r_t + r_i): both branches give 1 ([E17 (5.16)] continuity).
     let b16 = (rt - ri) / (rt + ri);
     assert_eq!(interacting_fraction(rc, ri, b16), 1.0);
     let just_above = interacting_fraction(rc, ri, b16 + 1e-9);
@@ -102,7 +102,7 @@ fn bound_orbit_maximum_separation_eq_5_9() {
     }
 }
 
-/// Eqs. 5.24–5.28 as printed, with the corrected eccentricity vector (errata 5.25).
+/// [E17 (5.24)–(5.28)] as printed, with the corrected eccentricity vector ([E17 (5.25)] erratum).
 fn placement_eq_5_27(r: [f64; 3], v: [f64; 3], mu: f64, r0: f64) -> ([f64; 3], [f64; 3]) {
     let h = cross(r, v);
     let ev = sub(scale(1.0 / mu, cross(v, h)), scale(1.0 / norm(r), r));
@@ -451,7 +451,7 @@ fn hit_and_run_keeps_target_and_caps_second_remnant() {
     assert_eq!(out.remnants[0].mass, t.mass);
     assert_eq!(out.remnants[0].radius, t.radius);
     assert!(out.remnants[1].mass <= i.mass);
-    // Low-energy reverse impacts leave the impactor whole (thesis §5.5.1 observation).
+    // Low-energy reverse impacts leave the impactor whole ([E17 §5.5.1] observation).
     assert!(rev.q_ratio < 1.0);
     // A faster hit-and-run strips the impactor.
     let (t, i) = pair_si(1.0, 0.2, 2.0, 0.9);

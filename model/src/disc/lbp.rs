@@ -1,5 +1,5 @@
 //! Lynden-Bell & Pringle (1974) similarity solution for ν = ν₁ (r/r₁)^γ
-//! (literature.md §8.1), the analytic test of the viscous solver. Any consistent units.
+//! (their similarity solution), the analytic test of the viscous solver. Any consistent units.
 
 /// Parameters of the similarity solution.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -107,7 +107,7 @@ mod tests {
             gamma: 1.0,
             m0: 1.0,
         };
-        // literature.md §8.1: 0.70711 M₀ at t_s, 0.30151 M₀ at 10 t_s.
+        // Lynden-Bell & Pringle (1974), γ = 1: 0.70711 M₀ at t_s, 0.30151 M₀ at 10 t_s.
         assert!((l.mass(l.t_s()) - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12);
         assert!((l.mass(10.0 * l.t_s()) - 0.30151).abs() < 1e-5);
         for &t in &[0.0, 1.0, 10.0] {

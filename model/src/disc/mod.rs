@@ -1,6 +1,6 @@
-//! The gas and planetesimal disc (formation-model.md §3–§4, issue 5).
+//! The gas and planetesimal disc ([E17 §3.1, App. A], issue 5).
 //!
-//! - Gas: eq. (2.8) on a log grid, implicit TR-BDF2 in flux form ([`viscous`]), with sinks
+//! - Gas: [E17 (2.8)] on a log grid, implicit TR-BDF2 in flux form ([`viscous`]), with sinks
 //!   for external and internal photo-evaporation ([`photoevap`]) and planet accretion.
 //! - Thermal structure: one-zone closure of Appendix A with Bell & Lin (1994) opacities
 //!   ([`thermal`], [`opacity`]), looked up in a pre-computed (r, Σ) table or solved directly.
@@ -30,7 +30,7 @@ use std::f64::consts::PI;
 use sum::Neumaier;
 use thermal::{Irradiation, ThermalParams, ThermalTable};
 
-/// Gas mass below which the disc counts as dispersed, M_sun (thesis seed line 1207).
+/// Gas mass below which the disc counts as dispersed, M_sun [E17 §5.2].
 pub const DISPERSAL_MASS: f64 = 1e-6;
 /// Reference radius r₀ of (3.1), AU.
 pub const R0_AU: f64 = 5.2;
@@ -103,7 +103,7 @@ pub struct DiscParams {
 }
 
 impl Default for DiscParams {
-    /// The issue-5 example disc with the documented defaults (docs/decisions.md § Disc).
+    /// The issue-5 example disc with the documented defaults (decisions DI1–DI23).
     fn default() -> Self {
         DiscParams {
             m_star: 1.0,

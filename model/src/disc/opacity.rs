@@ -1,8 +1,8 @@
 //! Bell & Lin (1994, ApJ 427, 987) Rosseland mean opacities, κ = κ_i ρ^a_i T^b_i (cgs).
 //!
-//! Coefficients from literature.md §4.1. The regimes are combined with nested min/max in
+//! Coefficients of Bell & Lin (1994). The regimes are combined with nested min/max in
 //! log space instead of fixed temperature intervals: that is continuous by construction
-//! and skips regimes that do not exist at low density (literature.md §4.1, the ρ = 1e-11
+//! and skips regimes that do not exist at low density (at ρ = 1e-11 the
 //! non-monotonic transitions), without any branch on precomputed transition temperatures.
 
 /// ln κ_i for the eight regimes; κ_i in cgs (cm² g⁻¹ with ρ in g cm⁻³, T in K).
@@ -29,7 +29,7 @@ pub fn ln_kappa(ln_rho: f64, ln_t: f64) -> f64 {
 }
 
 /// As [`ln_kappa`], with the four grain regimes (ice, ice evaporation, metal grains, metal
-/// evaporation) multiplied by a reduction factor f = exp(`ln_f_grain`) (literature.md §7.2,
+/// evaporation) multiplied by a reduction factor f = exp(`ln_f_grain`) (decision E3,
 /// envelope grain depletion); the molecular and higher-temperature laws are unchanged.
 #[inline]
 pub fn ln_kappa_grains_scaled(ln_rho: f64, ln_t: f64, ln_f_grain: f64) -> f64 {
@@ -49,7 +49,7 @@ pub fn ln_kappa_grains_scaled(ln_rho: f64, ln_t: f64, ln_f_grain: f64) -> f64 {
 }
 
 /// Natural log of the grain-free part of Bell & Lin (1994) (molecules, H⁻, bound–free /
-/// free–free, electron scattering: rows 5–8, literature.md §4.1), κ in cm² g⁻¹.
+/// free–free, electron scattering: rows 5–8 of Bell & Lin (1994)), κ in cm² g⁻¹.
 #[inline]
 pub fn ln_kappa_gas(ln_rho: f64, ln_t: f64) -> f64 {
     let l = |i: usize| LN_K[i] + A[i] * ln_rho + B[i] * ln_t;
@@ -79,7 +79,7 @@ mod tests {
 
     #[test]
     fn regimes_and_transitions_at_rho_1e_9() {
-        // literature.md §4.1 [DERIVED]: transitions at 167, 203, 981, 1572, 3728, 10330 K.
+        // Continuity of Bell & Lin (1994) at ρ = 1e-9: transitions at 167, 203, 981, 1572, 3728, 10330 K.
         let rho = 1e-9;
         let mid = [
             (100.0, 0),
@@ -103,7 +103,7 @@ mod tests {
 
     #[test]
     fn low_density_skips_the_missing_regime() {
-        // At ρ = 1e-11 regime 7 does not exist (literature.md §4.1); the law must stay
+        // At ρ = 1e-11 regime 7 does not exist (Bell & Lin (1994)); the law must stay
         // continuous and never exceed both neighbours.
         let rho = 1e-11;
         let mut prev = kappa(rho, 10.0);

@@ -1,13 +1,13 @@
 //! Photo-evaporation sink rates per cell, g cm⁻² s⁻¹ (cgs).
 //!
-//! External (FUV) wind: the thesis-era Bern form (literature.md §6.1): a rate per unit
+//! External (FUV) wind: the thesis-era Bern form (Mordasini et al. (2009)): a rate per unit
 //! area that is uniform between the gravitational radius R_g and the outer grid edge,
 //! normalised so that the total demand is exactly Ṁ_wind. Where the gas is thinner than
 //! the wind demand the sink takes only what is there, so the realised rate falls below
 //! Ṁ_wind late in the disc's life.
 //!
 //! Internal (EUV): Alexander & Armitage (2007) fit to Font et al. (2004) for a primordial
-//! disc (literature.md §6.3, verified form), off unless an ionising photon rate is given.
+//! disc (decision DI16), off unless an ionising photon rate is given.
 
 use super::grid::Grid;
 use crate::units::{G_CGS, M_H_CGS};

@@ -1,5 +1,5 @@
-//! Planetesimal random velocities, thesis (3.5)–(3.6) in the Fortier et al. (2013) forms
-//! as collected in literature.md §5 (cgs; rates in s⁻¹ on e² and i²).
+//! Planetesimal random velocities, [E17 (3.5)–(3.6)] in the Fortier et al. (2013) forms
+//! (Ohtsuki et al. (2002) stirring with the Chambers (2006) fits, Adachi et al. (1976) drag; cgs; rates in s⁻¹ on e² and i²).
 //!
 //! - Stirring by an embryo of mass M (Ohtsuki et al. 2002 with the Chambers 2006 fits):
 //!   de²/dt = M/(3 b M⋆ P) P_VS, di²/dt = M/(3 b M⋆ P) Q_VS, for planetesimals within b

@@ -181,7 +181,7 @@ fn mmsn_midplane_temperature_and_ice_line_are_plausible() {
 #[test]
 fn thesis_disc_lives_a_few_myr() {
     // α = 2e-3 (thesis) and Ṁ_wind = 1e-6 M_sun/yr, the order of the NGPPS wind rates
-    // (literature.md §1.7); docs/decisions.md § Disc records the lifetime at 1e-7 too.
+    // (Emsenhuber et al. (2021)); decision DI15 records the lifetime at 1e-7 too.
     let p = DiscParams {
         wind_rate: 1e-6,
         ..DiscParams::default()
@@ -191,7 +191,7 @@ fn thesis_disc_lives_a_few_myr() {
         d.advance(1e5, &Forcing::default());
     }
     let life = d.lifetime().expect("disperses before 20 Myr");
-    // Observed 2.7–3.3 Myr e-folding, few discs beyond 10 Myr (seed line 203).
+    // Observed 2.7–3.3 Myr e-folding, few discs beyond 10 Myr [E17 ch. 2].
     assert!(life > 1e6 && life < 1e7, "lifetime {life} yr");
 }
 

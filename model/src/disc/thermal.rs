@@ -1,7 +1,7 @@
-//! Midplane thermal structure of an α-disc (thesis Appendix A), cgs throughout.
+//! Midplane thermal structure of an α-disc [E17 App. A], cgs throughout.
 //!
 //! One-zone closure of (A.1)–(A.7): viscous heating (A.1) distributed like the column,
-//! radiative diffusion (A.2) *without* the printed factor π (digest §12 item 13), the
+//! radiative diffusion (A.2) *without* the printed factor π (decision DI9), the
 //! Eddington surface condition and the optically thin dissipation term of (A.7), and the
 //! irradiation floor (A.8). Integrating (A.2) from the surface down through half the
 //! column with F growing linearly in column mass gives
@@ -11,8 +11,8 @@
 //! the three terms being the optically thick interior (3τ/8 · Ė with τ = κΣ/2), the surface
 //! flux L_s = 3/(8π) Ṁ Ω² = 9/8 νΣΩ² of (A.5) and the thin term 9/8 νΩ²/κ_s of (A.7).
 //! κ_s is taken at midplane conditions (one zone). Sound speed is isothermal,
-//! c_s² = kT/(μ m_H), for H = c_s/Ω and ν = α c_s²/Ω (digest §12 item 14; decision in
-//! docs/decisions.md). ρ_mid = Σ/(√(2π) H), p_mid = ρ_mid c_s².
+//! c_s² = kT/(μ m_H), for H = c_s/Ω and ν = α c_s²/Ω (decision DI10; the printed [E17 (A.3)] is
+//! adiabatic). ρ_mid = Σ/(√(2π) H), p_mid = ρ_mid c_s².
 //!
 //! The root in T is found by scanning up from T_b in factors of 1.4 to the first sign
 //! change and refining by Illinois regula falsi in ln T: always bracketed, so any Σ ≥ 0
@@ -219,7 +219,7 @@ impl ThermalParams {
     }
 }
 
-/// The thesis' pre-computed (r, Σ) table (seed line 3702): ln T_mid on a grid of radii
+/// The thesis' pre-computed (r, Σ) table [E17 App. A]: ln T_mid on a grid of radii
 /// (the disc cell centres) × log-spaced Σ, linear interpolation in ln Σ within a radius.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ThermalTable {
@@ -336,7 +336,7 @@ mod tests {
 
     #[test]
     fn optically_thick_limit_matches_the_closed_form() {
-        // τ ≫ 1: T⁴ = 27/(128σ) κ Σ² ν Ω² (literature.md §4.2). In the metal-grain regime
+        // τ ≫ 1: T⁴ = 27/(128σ) κ Σ² ν Ω² (one-zone thick limit). In the metal-grain regime
         // κ = 0.1 T^½ and ν ∝ T this gives T^2.5 = 27/(128σ) 0.1 Σ² α (k/μm_H) Ω.
         let p = params(false);
         let r = 1.0 * AU_CM;

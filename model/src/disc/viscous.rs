@@ -1,4 +1,4 @@
-//! Implicit, conservative viscous evolution of the gas surface density, eq. (2.8).
+//! Implicit, conservative viscous evolution of the gas surface density, [E17 (2.8)].
 //!
 //! Finite volumes on the cell masses M_i = Σ_i A_i. With g = ν Σ r^½ the mass flux through
 //! an edge (outward positive, g s⁻¹) is F = −6π r^½ ∂g/∂r, so ∂M_i/∂t = F_{i−½} − F_{i+½}

@@ -45,7 +45,7 @@ pub struct RemnantOutcome {
 /// The outcome of one SPH impact.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SphOutcome {
-    /// Regime, classified from the remnants (docs/decisions.md, "SPH regimes").
+    /// Regime, classified from the remnants (decision H5).
     pub regime: Regime,
     pub largest: RemnantOutcome,
     /// None when no second clump of at least [`MIN_REMNANT_PARTICLES`] exists.

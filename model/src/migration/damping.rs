@@ -1,11 +1,11 @@
-//! Eccentricity and inclination damping time scales (thesis §6.4, eqs. 3.38–3.42).
+//! Eccentricity and inclination damping time scales ([E17 §3.3], [E17 (3.38)–(3.42)]).
 //! All times in the unit of the `t_wave` or `tau_mig` passed in.
 
 use serde::{Deserialize, Serialize};
 
 /// Type I damping prescription. Type II always uses (3.42): the Cresswell & Nelson fits
 /// are not meant for gap-opening planets and their short τ_e there causes the spurious
-/// outward migration of thesis §4.3–4.4 (formation-model.md §8.4).
+/// outward migration of [E17 §4.3–4.4].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DampingModel {

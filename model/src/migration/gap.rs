@@ -1,8 +1,8 @@
-//! Gap opening: the Crida, Morbidelli & Masset (2006) criterion (thesis 3.35).
+//! Gap opening: the Crida, Morbidelli & Masset (2006) criterion [E17 (3.35)].
 //!
 //! Crida's form is P = ¾ H/r_H + 50/(q ℛ) ≤ 1 with ℛ = a²Ω/ν. With r_H = a (q/3)^⅓ the
 //! first term is ¾·3^⅓ h q^−⅓ ≈ 1.0817 h q^−⅓; the thesis prints it without the 1.0817
-//! (formation-model.md §12 item 11). [`GapCoefficient`] selects which.
+//! (decision M9). [`GapCoefficient`] selects which.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,6 +1,6 @@
 //! Horseshoe-region time scales for the saturation and the isothermal/adiabatic blend
-//! (thesis 3.30–3.32, "according to Dittkrist et al. 2014"; the formulas are the standard
-//! ones of the saturation literature, literature.md §3.1–§3.2). Everything here is cgs:
+//! ([E17 (3.30)–(3.32)], "according to Dittkrist et al. 2014"; the formulas are the standard
+//! ones of the saturation literature, decision M5). Everything here is cgs:
 //! lengths in cm, times in s, ν and χ in cm² s⁻¹.
 
 use crate::units::SIGMA_SB_CGS;
@@ -90,7 +90,7 @@ impl Site {
     }
 }
 
-/// Effective adiabatic index of PBK11 (their eq. 45, literature.md §3.1) for thermal
+/// Effective adiabatic index of PBK11 (their eq. 45) for thermal
 /// parameter Q ≥ 0: γ at Q = 0, 1 as Q → ∞. The inner root is written as
 /// 2(A−1)/(√A+1), with A−1 expanded, to avoid cancellation at small Q.
 pub fn gamma_eff(gamma: f64, q: f64) -> f64 {

@@ -1,5 +1,5 @@
 //! Disc–planet interaction: migration and damping time scales for one planet
-//! (formation-model.md §6, thesis eqs. 3.25–3.42, issue 6).
+//! ([E17 §3.3], [E17 (3.25)–(3.42)], issue 6).
 //!
 //! [`timescales`] returns τ_mig (= τ_a), τ_e and τ_i in yr for the N-body forces
 //! ([`crate::nbody::Damping`] convention: τ_a > 0 inward, a ∝ e^(−t/τ); +∞ = no force):
@@ -8,11 +8,11 @@
 //!   the full PBK11 formula, or the Tanaka et al. (2002) isothermal limit;
 //! - gap opening by Crida et al. (2006) ([`gap`]) switches to type II ([`type2`]);
 //! - damping ([`damping`]): Cresswell & Nelson (2008) in type I by default, Fogg & Nelson
-//!   (2007) as an option, and |τ_mig|/10 in type II (the thesis' fix, §8.4).
+//!   (2007) as an option, and |τ_mig|/10 in type II (the thesis' fix [E17 §4.4]).
 //!
 //! Units: the API takes AU, M_sun and the disc's cgs [`crate::disc::Local`]; internally
 //! cgs; times are returned in Gaussian years ([`crate::units::YEAR_S`]). Stateless: the
-//! regime is decided afresh at every call (no hysteresis, docs/decisions.md § Migration).
+//! regime is decided afresh at every call (no hysteresis, decision M9).
 
 pub mod damping;
 pub mod gap;

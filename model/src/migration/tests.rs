@@ -1,4 +1,4 @@
-//! Identities of the printed formulas (formation-model.md §13.4, literature.md §3.1).
+//! Identities of the printed formulas (decisions M3, M7).
 
 use super::damping;
 use super::horseshoe::gamma_eff;

@@ -1,4 +1,4 @@
-//! Type I torques in units of Γ₀ = (q/h)² Σ_g a⁴ Ω_k² (thesis eq. 3.26), as pure functions
+//! Type I torques in units of Γ₀ = (q/h)² Σ_g a⁴ Ω_k² [E17 (3.26)], as pure functions
 //! of the local slopes α = −d ln Σ/d ln r, β = −d ln T/d ln r (3.28), the adiabatic index γ
 //! and the dimensionless time-scale ratios. No units enter here.
 //!
@@ -6,9 +6,9 @@
 //! - [`thesis`]: Paardekooper et al. (2010) isothermal and adiabatic totals (3.29)–(3.34),
 //!   blended by z(s₁) (3.31)–(3.32) and saturated by s₂ (3.30), as in Dittkrist et al. (2014);
 //! - [`pbk11`]: Paardekooper, Baruteau & Kley (2011) with the F, G, K saturation functions
-//!   (literature.md §3.1);
+//!   (decision M7);
 //! - [`tanaka2002`]: the linear isothermal 3D torque of Tanaka, Takeuchi & Ward (2002),
-//!   the validation limit (literature.md §3.4).
+//!   the validation limit (decision M8).
 
 use serde::{Deserialize, Serialize};
 
@@ -71,10 +71,10 @@ pub struct ThesisTorque {
 /// Thesis type I torque Γ/Γ₀ for time-scale ratios s₁ = τ_cool/τ_uturn and
 /// s₂ = τ_visc/τ_lib (both ≥ 0, may be +∞).
 ///
-/// Saturation (3.30) acts only for s₂ > 1 (seed line 536), so Γ is continuous at s₂ = 1.
+/// Saturation (3.30) acts only for s₂ > 1 [E17 §3.3], so Γ is continuous at s₂ = 1.
 /// The Lindblad part that (3.30) keeps is blended with the same z as the totals, so
 /// that a fully saturated isothermal planet keeps the isothermal Lindblad torque
-/// (docs/decisions.md § Migration).
+/// (decision M4).
 pub fn thesis(alpha: f64, beta: f64, gamma: f64, s1: f64, s2: f64) -> ThesisTorque {
     let z = isothermal_weight(s1);
     let unsaturated = z * isothermal(alpha, beta) + (1.0 - z) * adiabatic(alpha, beta, gamma);
@@ -132,7 +132,7 @@ pub fn pbk_k(p: f64) -> f64 {
 
 /// Paardekooper, Baruteau & Kley (2011) total torque Γ/Γ₀ for diffusion parameters
 /// p_ν (viscous) and p_χ (thermal), both ≥ 0, and effective index γ_eff ∈ [1, γ]
-/// (literature.md §3.1; components in units of Γ₀/γ_eff).
+/// (components in units of Γ₀/γ_eff).
 pub fn pbk11(alpha: f64, beta: f64, gamma: f64, gamma_eff: f64, p_nu: f64, p_chi: f64) -> f64 {
     let xi = entropy_slope(alpha, beta, gamma);
     let l = -2.5 - 1.7 * beta + 0.1 * alpha;

@@ -1,5 +1,5 @@
-//! Type II migration: the planet follows the viscous inflow (thesis 3.36), slowed when it
-//! outweighs the local disc (Hasegawa & Ida 2013, thesis 3.37). cgs in, s out.
+//! Type II migration: the planet follows the viscous inflow [E17 (3.36)], slowed when it
+//! outweighs the local disc (Hasegawa & Ida 2013, [E17 (3.37)]). cgs in, s out.
 
 /// Type II time scale τ_mig,2 = 2a²/(3ν) / min(1, 2π a² Σ_g/m_t), s; always inward
 /// (> 0), +∞ without viscosity or gas. `a` in cm, `nu` in cm² s⁻¹, `sigma` in g cm⁻²,

@@ -1,7 +1,7 @@
 //! The bodies of an N-body problem: a central star and the bodies orbiting it.
 //!
 //! Units: AU, M_sun, Gaussian year (G = 4π²). Positions and velocities are
-//! heliocentric (star at the origin), the frame of the thesis' equation (4.2).
+//! heliocentric (star at the origin), the frame of [E17 (4.2)].
 
 use super::vec3::Vec3;
 use serde::{Deserialize, Serialize};
@@ -15,7 +15,7 @@ pub struct Star {
     pub radius: f64,
 }
 
-/// Disc-force time scales of one body (thesis eq. 4.7–4.9), fixed over one integration call.
+/// Disc-force time scales of one body [E17 (4.7)–(4.9)], fixed over one integration call.
 ///
 /// `tau_a` > 0 is inward migration (a decays as e^(−t/τ)), `tau_a` < 0 outward. `tau_e` and
 /// `tau_i` are positive. `None` switches that force off. Units: yr.

@@ -1,5 +1,5 @@
-//! Accelerations: heliocentric gravity (thesis eq. 4.2, with the sign of 4.1 corrected) and
-//! the disc forces of Papaloizou & Larwood 2000 (eq. 4.7–4.9), all in the heliocentric frame.
+//! Accelerations: heliocentric gravity ([E17 (4.2)], with the sign of [E17 (4.1)] corrected) and
+//! the disc forces of Papaloizou & Larwood (2000) ([E17 (4.7)–(4.9)]), all in the heliocentric frame.
 //!
 //! Units: AU, yr, M_sun, G = 4π²; accelerations in AU/yr².
 
@@ -25,7 +25,7 @@ impl Acceleration for Forces {
     }
 }
 
-/// Heliocentric gravity alone (eq. 4.2), without disc forces: the flow that the hybrid
+/// Heliocentric gravity alone [E17 (4.2)], without disc forces: the flow that the hybrid
 /// integrator brackets between operator-split disc kicks.
 pub struct GravityOnly<'a>(pub &'a Forces);
 
@@ -90,7 +90,7 @@ impl Forces {
         }
     }
 
-    /// Heliocentric gravity, eq. (4.2): the star, the other bodies and the indirect term.
+    /// Heliocentric gravity, [E17 (4.2)]: the star, the other bodies and the indirect term.
     pub fn gravity(&self, x: &[Vec3], a: &mut [Vec3]) {
         let n = x.len();
         let mut indirect = [0.0; 3];

@@ -1,4 +1,4 @@
-//! N-body engine: heliocentric equations of motion with the indirect term (thesis eq. 4.2),
+//! N-body engine: heliocentric equations of motion with the indirect term [E17 (4.2)],
 //! disc forces (4.7–4.10), four integrators (IAS15, WHFast, a TRACE-class hybrid and
 //! Bulirsch–Stoer), events located inside steps, and orbital elements.
 //!

@@ -1,22 +1,22 @@
-//! Solid accretion: thesis (3.7) with the Inaba et al. (2001) collision probability, the
+//! Solid accretion: [E17 (3.7)] with the Inaba et al. (2001) collision probability, the
 //! feeding zone (3.8), the envelope-enhanced capture radius and planetesimal ejection.
 //! Lengths in cm, masses in g, rates in g s⁻¹ (cgs, like `disc::Local`).
 
 use crate::units::G_CGS;
 use std::f64::consts::PI;
 
-/// Feeding-zone half-width over the Hill radius at ẽ_p = 0, C = 2√3 (thesis (2.14), (3.8)).
+/// Feeding-zone half-width over the Hill radius at ẽ_p = 0, C = 2√3 ([E17 (2.14)], [E17 (3.8)]).
 pub const FEEDING_C: f64 = 3.464_101_615_137_754_6;
 
 /// Smallest Hill-scaled ẽ, ĩ used in P_coll: e, i → 0 would give 0/0 in the regime blend.
 const MIN_HILL_EI: f64 = 1e-8;
 
-/// Chambers (2006) fit of Inaba's I_F(β), 0 < β ≤ 1 (`literature.md` §2.1).
+/// Chambers (2006) fit of Inaba et al. (2001)'s I_F(β), 0 < β ≤ 1.
 fn i_f(beta: f64) -> f64 {
     (1.0 + 0.95925 * beta + 0.77251 * beta * beta) / (beta * (0.13142 + 0.12295 * beta))
 }
 
-/// Chambers (2006) fit of Inaba's I_G(β), 0 < β ≤ 1 (`literature.md` §2.1).
+/// Chambers (2006) fit of Inaba et al. (2001)'s I_G(β), 0 < β ≤ 1.
 fn i_g(beta: f64) -> f64 {
     (1.0 + 0.3996 * beta) / (beta * (0.0369 + 0.048333 * beta + 0.006874 * beta * beta))
 }
@@ -34,16 +34,16 @@ pub struct PcollParts {
     pub combined: f64,
 }
 
-/// Collision probability P_coll of (3.7) for collision radius `r_coll` = r_C + r_p (cm),
+/// Collision probability P_coll of [E17 (3.7)] for collision radius `r_coll` = r_C + r_p (cm),
 /// Hill radius `r_h` (cm) and Hill-scaled planetesimal eccentricity ẽ = a e_p / r_H and
-/// inclination ĩ = a i_p / r_H (digest erratum §12.4). Dimensionless.
+/// inclination ĩ = a i_p / r_H (the printed a_p/r_H is an erratum). Dimensionless.
 pub fn p_coll_parts(r_coll: f64, r_h: f64, e_t: f64, i_t: f64) -> PcollParts {
     let e_t = e_t.max(MIN_HILL_EI);
     let i_t = i_t.max(MIN_HILL_EI);
     // The Chambers fits hold for 0 < β ≤ 1; the drag/stirring equilibrium has β ≈ ½.
     let beta = (i_t / e_t).min(1.0);
     let rr = r_coll / r_h;
-    // Focusing: v_esc²/v² = 6 r_H/(R ẽ²) in Hill units (G m = 3 Ω² r_H³); literature.md §2.1.
+    // Focusing: v_esc²/v² = 6 r_H/(R ẽ²) in Hill units (G m = 3 Ω² r_H³), not the R² of public codes.
     let high = rr * rr / (2.0 * PI) * (i_f(beta) + 6.0 * i_g(beta) / (rr * e_t * e_t));
     let medium = rr * rr / (4.0 * PI * i_t) * (17.3 + 232.0 / rr);
     let low = 11.3 * libm::sqrt(rr);
@@ -74,14 +74,14 @@ pub fn hill_radius(a: f64, m: f64, m_star: f64) -> f64 {
     a * libm::cbrt(m / (3.0 * m_star))
 }
 
-/// Feeding-zone half-width (3.8) over r_H: √(C² + ẽ_p²). The thesis prints ẽ_p
-/// unsquared; the digest's verdict (§12.5) is ẽ_p², the large-ẽ limit r_F → a e_p.
+/// Feeding-zone half-width [E17 (3.8)] over r_H: √(C² + ẽ_p²). The thesis prints ẽ_p
+/// unsquared; ẽ_p² (decision G3) gives the large-ẽ limit r_F → a e_p.
 pub fn feeding_half_width_hill(e_t: f64) -> f64 {
     libm::sqrt(FEEDING_C * FEEDING_C + e_t * e_t)
 }
 
 /// Feeding zone [a(1−e) − r_F, a(1+e) + r_F], in the unit of `a` and `r_f`, for planet
-/// eccentricity `e`: the planet's radial excursion widens the zone (thesis seed line 434).
+/// eccentricity `e`: the planet's radial excursion widens the zone [E17 §3.2].
 pub fn feeding_zone(a: f64, e: f64, r_f: f64) -> (f64, f64) {
     ((a * (1.0 - e) - r_f).max(0.0), a * (1.0 + e) + r_f)
 }
@@ -129,8 +129,8 @@ pub fn capture_radius(
     r_core
 }
 
-/// Ejection over accretion rate ratio (v_esc,p / v_esc,⋆)⁴ (Ida & Lin 2004; literature.md
-/// §2.3) for planet mass `m` (g) and radius `r` (cm) at distance `a` (cm) from a star of
+/// Ejection over accretion rate ratio (v_esc,p / v_esc,⋆)⁴ (Ida & Lin (2004); decision
+/// G5) for planet mass `m` (g) and radius `r` (cm) at distance `a` (cm) from a star of
 /// mass `m_star` (g). Dimensionless.
 pub fn ejection_ratio(m: f64, r: f64, a: f64, m_star: f64) -> f64 {
     let x = (m / r) / (m_star / a);
@@ -154,7 +154,7 @@ mod tests {
 
     #[test]
     fn chambers_fits_match_the_medium_regime_constants_at_beta_half() {
-        // literature.md §2.1: I_F(½) ≈ 17.3 and 6 I_G(½) ≈ 232 (P_med's constants), 2 %.
+        // Inaba et al. (2001): I_F(½) ≈ 17.3 and 6 I_G(½) ≈ 232 (P_med's constants), 2 %.
         assert!((i_f(0.5) / 17.3 - 1.0).abs() < 0.02, "{}", i_f(0.5));
         assert!(
             (6.0 * i_g(0.5) / 232.0 - 1.0).abs() < 0.02,

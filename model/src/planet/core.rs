@@ -1,4 +1,4 @@
-//! Core radius, thesis (3.9) ("Valencia et al. 2010"). cgs.
+//! Core radius, [E17 (3.9)] ("Valencia et al. 2010"). cgs.
 
 use crate::units::M_EARTH_KG;
 
@@ -8,8 +8,8 @@ const M5_G: f64 = 5.0 * M_EARTH_KG * 1000.0;
 const R5_CM: f64 = 9.8e8;
 
 /// Default pressure unit of p_c in (3.9), dyn cm⁻² (1 TPa = 10 Mbar). The thesis gives
-/// none; only a large unit keeps the compression factor sane (digest §12.6), see
-/// docs/decisions.md § Planet growth.
+/// none; only a large unit keeps the compression factor sane, see
+/// decision G7.
 pub const CORE_PRESSURE_UNIT: f64 = 1e13;
 
 /// Core radius (3.9), cm, for core mass `m_c` (g) and core–envelope boundary pressure
@@ -29,7 +29,7 @@ mod tests {
 
     #[test]
     fn digest_check_values_at_zero_pressure() {
-        // formation-model.md §13.4: 9800 km at 5 M⊕, ≈1812 km at 0.0123 M⊕ (p_c = 0).
+        // [E17 (3.9)] at p_c = 0: 9800 km at 5 M⊕, ≈1812 km at 0.0123 M⊕ (p_c = 0).
         let me = M_EARTH_KG * 1000.0;
         assert!((core_radius(5.0 * me, 0.0, CORE_PRESSURE_UNIT) / 9.8e8 - 1.0).abs() < 1e-12);
         let r = core_radius(0.0123 * me, 0.0, CORE_PRESSURE_UNIT) / 1e5;

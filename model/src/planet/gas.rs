@@ -1,10 +1,10 @@
-//! Gas-accretion limits, thesis (3.19)–(3.22). cgs, rates in g s⁻¹.
+//! Gas-accretion limits, [E17 (3.19)–(3.22)]. cgs, rates in g s⁻¹.
 
 use crate::disc::Local;
 use std::f64::consts::PI;
 
 /// Accretion efficiency k_lub of (3.22): part of the gas flows past the planet (Lubow &
-/// D'Angelo 2006; thesis seed line 498).
+/// D'Angelo 2006; [E17 §3.2]).
 pub const K_LUB: f64 = 0.9;
 
 /// Disc mass flow (3.19) at the radius where `local` was taken, g s⁻¹, positive inward:
@@ -23,13 +23,13 @@ pub fn disc_flow(local: &Local) -> f64 {
 /// Flow limit (3.20) from the flows (g s⁻¹, positive inward) at r₋ = a − r_H/2 and
 /// r₊ = a + r_H/2: the outward flow inside plus the inward flow outside,
 /// max(Ṁ(r₊), 0) − min(Ṁ(r₋), 0). The printed |min + max| lets the two cancel; the
-/// digest's verdict (§12.9) is the sum of magnitudes.
+/// reading (decision G8) is the sum of magnitudes.
 pub fn flow_limit(flow_minus: f64, flow_plus: f64) -> f64 {
     flow_plus.max(0.0) - flow_minus.min(0.0)
 }
 
 /// Relative gas–planet speed for the Bondi limit (3.21), cm s⁻¹: the sound speed and the
-/// Keplerian shear (3/2)Ω r_out across the envelope, in quadrature (thesis gap, §11.17).
+/// Keplerian shear (3/2)Ω r_out across the envelope, in quadrature (the thesis does not give v_rel; decision G8).
 pub fn relative_speed(c_s: f64, omega: f64, r_out: f64) -> f64 {
     let shear = 1.5 * omega * r_out;
     libm::sqrt(c_s * c_s + shear * shear)

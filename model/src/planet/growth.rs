@@ -27,7 +27,7 @@ pub struct Params {
     pub envelope: envelope::Params,
     /// Planetesimals (radius cm, density g cm⁻³, drag coefficient).
     pub planetesimal: PlanetesimalParams,
-    /// Core mass above which the envelope is computed, g (thesis: 0.1 M⊕, seed line 1137).
+    /// Core mass above which the envelope is computed, g (thesis: 0.1 M⊕ [E17 §5.1.3]).
     pub envelope_on_mass: f64,
     /// Pressure unit of p_c in (3.9), dyn cm⁻².
     pub core_pressure_unit: f64,

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Phase {
-    /// Core below the envelope switch-on mass: no envelope computed (thesis seed line 1137).
+    /// Core below the envelope switch-on mass: no envelope computed [E17 §5.1.3].
     Solid,
     /// Envelope in equilibrium with the disc out to r_out, (3.11)–(3.12).
     Attached,

@@ -10,7 +10,7 @@ pub struct AndrewsDisc {
     pub name: String,
     /// Total disc mass M_d, M_sun (used as the gas mass).
     pub mass: f64,
-    /// Surface-density index γ (β of thesis (3.1)).
+    /// Surface-density index γ (β of [E17 (3.1)]).
     pub gamma: f64,
     /// Characteristic radius R_c (r_cutoff of (3.1)), AU.
     pub r_c: f64,
@@ -75,7 +75,7 @@ mod tests {
         let t = table();
         assert_eq!(t.len(), 9);
         assert_eq!(t.iter().filter(|d| d.transition).count(), 3);
-        // Σ0(5.2 AU) of literature.md §1.3 (4 digits) through DiscParams::sigma0, (3.2).
+        // Σ0(5.2 AU) from Paper I rows (4 digits) through DiscParams::sigma0, [E17 (3.2)].
         let want = [151.6, 85.7, 14.3, 386.9, 136.9, 198.2, 78.2, 154.7, 57.8];
         for (d, w) in t.iter().zip(want) {
             let p = DiscParams {

@@ -5,7 +5,7 @@
 //! and the measured [`Disc::lifetime`]. Per disc, ln τ is interpolated linearly in ln Ṁ
 //! between grid nodes, and the sampler inverts that interpolant; outside the grid it clamps
 //! to the end nodes (see [`Curve::wind_for`]). The global power-law fit of the Bern form
-//! (literature.md §1.6), τ = τ₀ (Σ₀/100 g cm⁻²)^a (Ṁ/1e-7 M_sun yr⁻¹)^b, is fitted to the same
+//! (decision DI15), τ = τ₀ (Σ₀/100 g cm⁻²)^a (Ṁ/1e-7 M_sun yr⁻¹)^b, is fitted to the same
 //! data ([`power_law_fit`]) and shipped in the file header for comparison.
 
 use crate::disc::{Disc, DiscParams, Forcing, Taken};

@@ -1,5 +1,5 @@
-//! Monte Carlo initial conditions for a population (thesis §3.4, Mordasini et al. 2009,
-//! formation-model.md §9, literature.md §1; choices in docs/decisions.md § Population).
+//! Monte Carlo initial conditions for a population ([E17 §3.4], Mordasini et al. 2009;
+//! choices: decisions P1–P11).
 //!
 //! A [`PopulationSpec`] (TOML) names the population and overrides the distributions.
 //! [`sample_system`] draws system `i` from its own ChaCha8 stream (seed, stream `i`), so a
@@ -39,7 +39,7 @@ pub enum SpecError {
         value: String,
         allowed: String,
     },
-    /// The rejection sampler gave up (see docs/decisions.md § Population).
+    /// The rejection sampler gave up (see decision P8).
     #[error(
         "population: system {system}: placed {placed} of {wanted} embryos in {attempts} draws"
     )]
@@ -166,7 +166,7 @@ impl Default for MetallicitySpec {
 pub struct LifetimeSpec {
     /// Mean of the exponential, yr (2.5 Myr).
     pub mean: f64,
-    /// Largest lifetime, yr (15 Myr, thesis seed line 597).
+    /// Largest lifetime, yr (15 Myr, [E17 §3.4]).
     pub max: f64,
 }
 
@@ -481,8 +481,8 @@ fn hill_factor(m: f64, m_star: f64) -> f64 {
 
 /// Isolation mass in g, for solids surface density `sigma_s` (g cm⁻²) at `a` (cm) around
 /// `m_star` (g): m_iso = (8/√3) π^{3/2} C^{3/2} M★^{−1/2} Σ_s^{3/2} a³ with C = 2√3, the
-/// mass of an annulus 2C r_H(m_iso) wide (Lissauer 1993; thesis (2.14) prints 3/√3, an
-/// erratum, formation-model.md §4.1).
+/// mass of an annulus 2C r_H(m_iso) wide (Lissauer 1993; [E17 (2.14)] prints 3/√3, an
+/// erratum, decision P6).
 pub fn isolation_mass(sigma_s: f64, a: f64, m_star: f64) -> f64 {
     let c = 2.0 * libm::sqrt(3.0);
     8.0 / libm::sqrt(3.0) * libm::pow(PI * c, 1.5) / libm::sqrt(m_star)
@@ -557,7 +557,7 @@ pub struct SystemDraw {
 const DTG_REF: f64 = 0.01;
 
 /// Disc parameters of one table row with the population's fixed values; the rest are the
-/// disc defaults (docs/decisions.md § Disc). The calibration runs use the same.
+/// disc defaults (decisions DI1–DI23). The calibration runs use the same.
 pub fn disc_params(
     row: &AndrewsDisc,
     spec: &PopulationSpec,

@@ -15,7 +15,7 @@
 //!                          # between wind_radius and r_out
 //! ```
 //!
-//! Optional keys (defaults in [`crate::disc::DiscParams::default`] and docs/decisions.md):
+//! Optional keys (defaults in [`crate::disc::DiscParams::default`] and decisions DI1–DI23):
 //! `kind = "disc"`; `[star]` `radius` (R_sun), `temperature` (K), `euv_photon_rate` (s⁻¹);
 //! `[disc]` `r_out`, `n_cells`, `wind_radius`, `irradiation`, `mu`, `t_background`,
 //! `t_ice`, `ice_factor_inside`, `ice_factor_outside`, `thermal` ("table" | "direct"),

@@ -137,7 +137,7 @@ pub struct BodySpec {
     /// Envelope mass, M_sun, part of `mass`; it only selects and feeds the collision model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope_mass: Option<f64>,
-    /// Envelope binding energy (eq. 4.5), M_sun AU² yr⁻²; its magnitude is used. Absent: the
+    /// Envelope binding energy [E17 (4.5)], M_sun AU² yr⁻²; its magnitude is used. Absent: the
     /// collision model's one-shell estimate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope_binding_energy: Option<f64>,
@@ -148,7 +148,7 @@ pub struct BodySpec {
 pub struct Envelope {
     /// Envelope mass, M_sun (part of the body's mass).
     pub mass: f64,
-    /// Binding energy (eq. 4.5), M_sun AU² yr⁻²; None: estimated by the collision model.
+    /// Binding energy [E17 (4.5)], M_sun AU² yr⁻²; None: estimated by the collision model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub binding_energy: Option<f64>,
 }
@@ -584,7 +584,7 @@ pub struct Pending {
 }
 
 /// (v_imp/v_esc, impact angle in degrees, γ = m_imp/m_tar) of two massive bodies at contact,
-/// from the two-body corrected impact geometry (collision spec §1.2); None for a massless body
+/// from the two-body corrected impact geometry (decision F11); None for a massless body
 /// or a pair whose orbit never reaches contact.
 pub(crate) fn impact_of(a: &Body, b: &Body) -> Option<(f64, f64, f64)> {
     if a.mass <= 0.0 || b.mass <= 0.0 {

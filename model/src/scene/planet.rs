@@ -370,7 +370,7 @@ impl PlanetRun {
                     self.planet.m_core = before + got;
                 }
             }
-            // No gas and no migration inside the disc's inner edge (thesis seed line 1224).
+            // No gas and no migration inside the disc's inner edge [E17 §5.2].
             let r_in = self.scene.disc.r_in;
             if self.planet.a <= r_in * 1.01 {
                 self.planet.a = r_in * 1.01;

@@ -533,7 +533,7 @@ fn assemble(scene: &SphScene, bodies: &[Relaxed]) -> Result<ImpactStage, RunErro
         cfg.materials.push(envelope_gas());
     }
     // Cap h at the target radius so stray particles cannot make the neighbour search global
-    // (sph.md §2.7 pathology).
+    // (the pathology of [E17 §6.2.7]).
     cfg.hydro.h_max = bt.radius;
     let sim = Sim::new(cfg, p, 0.0).map_err(sph_err)?;
     let last = analysis_of(&sim, n_tar);

@@ -1,4 +1,4 @@
-//! Remnant analysis at save points (sph.md §6.4). Units follow the particles
+//! Remnant analysis at save points [E17 §6.6.4]. Units follow the particles
 //! (SI in impacts); `g` is G in those units.
 //!
 //! Clumps: iterative bound mass. Particles are visited in order of potential
@@ -256,7 +256,7 @@ pub fn analyse(
     a
 }
 
-/// Escaping-particle removal criterion (docs/decisions.md): a particle is
+/// Escaping-particle removal criterion (decision S14): a particle is
 /// removed if it is unbound (two-body energy > 0) from both the largest and
 /// the second remnant and farther than `factor` × the largest remnant's
 /// radius from the largest remnant's COM. Returns the keep mask.

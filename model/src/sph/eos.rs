@@ -26,7 +26,7 @@ pub trait Eos: Send + Sync + std::fmt::Debug {
     /// Zero-pressure reference density ρ₀ (same units as ρ); used by the
     /// remnant analysis' density limit and by body setup.
     fn reference_density(&self) -> f64;
-    /// Temperature (K) or a proxy; Tillotson uses T = u/c_p (thesis 6.75).
+    /// Temperature (K) or a proxy; Tillotson uses T = u/c_p [E17 (6.75)].
     fn temperature(&self, rho: f64, u: f64) -> f64;
     /// SWIFT planetary material id written to `MaterialIDs`.
     fn swift_id(&self) -> u32;
@@ -70,7 +70,7 @@ impl Eos for IdealGas {
     }
 }
 
-/// Tillotson (1962) parameters, SI. Names follow sph.md §3.1.
+/// Tillotson (1962) parameters, SI. Names follow [E17 §6.3].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TillotsonParams {
     /// Reference density ρ₀ (kg m⁻³).
@@ -95,7 +95,7 @@ pub struct TillotsonParams {
     pub beta: f64,
 }
 
-/// Tillotson materials with SWIFT ids. Parameter sets: literature.md §10.
+/// Tillotson materials with SWIFT ids. Parameter sets: decision S9.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TillotsonMaterial {
@@ -143,7 +143,7 @@ impl TillotsonMaterial {
         .find(|m| m.swift_id() == id)
     }
 
-    /// Parameter set (SI), as tabulated in literature.md §10 with its sources.
+    /// Parameter set (SI), from the sources listed in decision S9.
     pub fn params(self) -> TillotsonParams {
         let p = |rho0, a, b, ga, gb, e0, eiv, ecv, alpha, beta| TillotsonParams {
             rho0,
@@ -168,8 +168,8 @@ impl TillotsonMaterial {
     }
 }
 
-/// Tillotson EOS (sph.md §3.1, with the 6.73 erratum fixed), temperature proxy
-/// T = u/c_p with c_p = 1000 J kg⁻¹ K⁻¹ (thesis 6.75).
+/// Tillotson EOS ([E17 §6.3], with the [E17 (6.73)] erratum fixed), temperature proxy
+/// T = u/c_p with c_p = 1000 J kg⁻¹ K⁻¹ [E17 (6.75)].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Tillotson {
     /// Material (fixes the parameters and the SWIFT id).
@@ -178,7 +178,7 @@ pub struct Tillotson {
     pub par: TillotsonParams,
 }
 
-/// Heat capacity of the Tillotson temperature proxy (J kg⁻¹ K⁻¹), thesis line 1980.
+/// Heat capacity of the Tillotson temperature proxy (J kg⁻¹ K⁻¹), [E17 §6.3.1].
 pub const TILLOTSON_CP: f64 = 1000.0;
 
 impl Tillotson {
@@ -242,7 +242,7 @@ impl Eos for Tillotson {
             let w = (u - t.e_iv) / (t.e_cv - t.e_iv);
             (w * pe + (1.0 - w) * pc, w * ce + (1.0 - w) * cc)
         };
-        // Decision (docs/decisions.md, SPH): no tension in fluid runs.
+        // Decision S9: no tension in fluid runs.
         let p = p.max(0.0);
         let c2min = t.big_a / (4.0 * t.rho0);
         EosState {

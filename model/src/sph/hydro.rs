@@ -1,12 +1,12 @@
 //! One derivative evaluation: tree build, self-gravity, density, SPH sums,
 //! time-step criteria (thesis Fig. 6.12 order). Sign conventions are the
-//! corrected ones of sph.md §2.3–2.4 with v_ij = v_i − v_j:
+//! corrected ones of [E17 §6.2.3–6.2.4] (decisions, SPH) with v_ij = v_i − v_j:
 //!   a_i  = −Σ m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇W̄_ij
 //!   du_i = Σ m_j (p_i/ρ_i² + ½Π_ij) v_ij·∇W̄_ij
-//! The energy equation is the asymmetric form (Monaghan 1992 eq. 2.23), not
+//! The energy equation is the asymmetric form (Monaghan (1992) eq. 2.23), not
 //! the symmetric (6.28): both conserve total energy with this momentum
 //! equation, but (6.28) lets a p = 0 particle lose energy to its neighbours'
-//! pressure and drive u below zero (see docs/decisions.md).
+//! pressure and drive u below zero (decision S3).
 //! with the kernel-averaged gradient ∇W̄_ij = ½[∇W(r_ij,h_i) + ∇W(r_ij,h_j)]
 //! (Hernquist & Katz 1989), antisymmetric in i↔j, so pair forces cancel.
 //!
@@ -20,7 +20,7 @@ use super::{Particles, SphError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// How density is obtained (sph.md §2.3).
+/// How density is obtained [E17 §6.2.3].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum DensityMode {
@@ -66,7 +66,7 @@ pub struct HydroConfig {
     pub g: f64,
     /// Fixed gravitational softening length (L, M4-spline support 2ε);
     /// `None` softens each pair with h_ij (adaptive: not energy-consistent
-    /// when h changes, see docs/decisions.md).
+    /// when h changes, decision S6).
     pub softening: Option<f64>,
     /// Target neighbour count within 2h (thesis ≈ 50).
     pub n_neigh: f64,
@@ -74,14 +74,14 @@ pub struct HydroConfig {
     pub h_min: f64,
     /// Smoothing-length cap (L); also bounds isolated particles' h.
     pub h_max: f64,
-    /// Solve the energy equation (off during relaxation, sph.md §6.2).
+    /// Solve the energy equation (off during relaxation, [E17 §6.6.2]).
     pub energy_equation: bool,
     /// Damping time t_fric for relaxation (T); `None` = no damping (6.78).
     pub t_fric: Option<f64>,
     /// Periodic box lengths (L) with the box at [0, L) on each axis.
     pub periodic: Option<[f64; 3]>,
     /// Floor B_min of u for the u/|u̇| step criterion (L² T⁻²): the
-    /// criterion is skipped below u_min (1 + C_B) (thesis line 1871).
+    /// criterion is skipped below u_min (1 + C_B) [E17 §6.2.8].
     pub u_min: f64,
 }
 
@@ -193,7 +193,7 @@ pub struct Derivs {
     pub dt_parts: [f64; 3],
 }
 
-/// Time-step constants (sph.md §2.8).
+/// Time-step constants [E17 §6.2.8].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepLimits {
     /// C_CFL (thesis 0.4).

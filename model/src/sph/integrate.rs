@@ -1,5 +1,5 @@
-//! Time integration with one global step (thesis line 1877): KDK leapfrog or
-//! the thesis' predictor–corrector (6.59–6.60) with variable-step
+//! Time integration with one global step [E17 §6.2.8]: KDK leapfrog or
+//! the thesis' predictor–corrector [E17 (6.59)–(6.60)] with variable-step
 //! Adams–Bashforth predictor weights. The whole state, including the
 //! derivatives the next step needs, is serialisable, so a restart from a
 //! saved state is bit-identical to an uninterrupted run.

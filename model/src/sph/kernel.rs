@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Kernel choice. The cubic spline is the thesis' kernel (sph.md §2.2, eq. 6.17);
+/// Kernel choice. The cubic spline is the thesis' kernel [E17 (6.17)];
 /// Wendland C2 (Wendland 1995; Dehnen & Aly 2012) has no pairing instability.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]

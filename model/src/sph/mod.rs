@@ -1,5 +1,5 @@
-//! Smoothed-particle hydrodynamics for giant impacts (thesis ch. 6; spec
-//! `sph.md`). Pure and deterministic: per-particle sums are gathered in tree
+//! Smoothed-particle hydrodynamics for giant impacts ([E17 ch. 6] with
+//! decisions S1–S19). Pure and deterministic: per-particle sums are gathered in tree
 //! order by the particle that owns them, so results do not depend on the
 //! number of rayon threads.
 //!

@@ -1,4 +1,4 @@
-//! Impact orbit setup (sph.md §6.3, corrected eqs 6.79–6.105), SI units.
+//! Impact orbit setup ([E17 §6.6.3], [E17 (6.79)–(6.105)] corrected, decision S13), SI units.
 //! Impact angle θ: 0 = head-on, 90° = grazing (Ch5/7/8 convention).
 
 use super::vec3::*;
@@ -136,7 +136,7 @@ impl ImpactGeometry {
         Ok(())
     }
 
-    /// Initial conditions (6.79–6.105 with the §11 errata applied), G in SI.
+    /// Initial conditions ([E17 (6.79)–(6.105)] with the errata of decision S13 applied), G in SI.
     pub fn start(&self, g: f64) -> Result<ImpactStart, SphError> {
         self.validate()?;
         let mtot = self.m_tar + self.m_imp;

@@ -1,4 +1,4 @@
-//! Body setup (sph.md §6.1–6.2), SI units: a 1-D hydrostatic profile of a
+//! Body setup [E17 §6.6.1–6.6.2], SI units: a 1-D hydrostatic profile of a
 //! differentiated body (iron core + silicate mantle, each layer at constant
 //! specific energy u = c_p T), equal-mass particles on a radially mapped
 //! lattice, and damped relaxation. A body with a gas envelope gets a third, outer layer of
@@ -31,7 +31,7 @@ pub struct BodySpec {
     pub core: TillotsonMaterial,
     /// Mantle material.
     pub mantle: TillotsonMaterial,
-    /// Core temperature (K); u = c_p T with c_p = 1000 J kg⁻¹ K⁻¹ (thesis 6.75).
+    /// Core temperature (K); u = c_p T with c_p = 1000 J kg⁻¹ K⁻¹ [E17 (6.75)].
     pub t_core: f64,
     /// Mantle temperature (K).
     pub t_mantle: f64,
@@ -50,7 +50,7 @@ pub struct BodySpec {
 /// carries the same gas into SPH that its envelope structure was solved with.
 pub const ENVELOPE_MU: f64 = 2.34;
 /// Adiabatic index of the envelope gas: 7/5, molecular H₂ with rotation excited, as in the
-/// planet model (literature.md §7.2).
+/// planet model (decision H3).
 pub const ENVELOPE_GAMMA: f64 = 1.4;
 
 /// An ideal-gas envelope layer (mass fraction and temperature at its base).
@@ -73,7 +73,7 @@ pub fn envelope_gas() -> MaterialSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ThermalModel {
-    /// u = c_p T, constant in each layer (thesis eq. 6.75 and Ch. 8).
+    /// u = c_p T, constant in each layer ([E17 (6.75)], [E17 ch. 8]).
     #[default]
     ConstantU,
     /// u = u_cold(ρ) + c_p T, with u_cold the Tillotson cold curve (the isentrope
@@ -445,7 +445,7 @@ fn interp(x: &[f64], y: &[f64], v: f64) -> f64 {
 }
 
 /// Equal-mass particles: an HCP lattice cut at r < 1 (spacing giving ≈ N
-/// sites, sph.md §6.2 corrected reading), each site's radius mapped so that
+/// sites, decision S11), each site's radius mapped so that
 /// the enclosed-mass fraction equals the lattice volume fraction (r_u³).
 /// Ids start at `id0`. Positions in m, centred on the origin, at rest.
 pub fn place_particles(spec: &BodySpec, prof: &Profile, eta: f64, id0: u64) -> Particles {
@@ -571,7 +571,7 @@ pub fn v_p99(p: &Particles) -> f64 {
 }
 
 /// Build, place and relax a body: damped SPH with the energy equation off
-/// (sph.md §6.2, eq. 6.78) with t_fric = the free-fall time 1/√(Gρ̄), until the
+/// ([E17 (6.78)]) with t_fric = the free-fall time 1/√(Gρ̄), until the
 /// 99th-percentile speed falls below 1 % of v_esc after at least 3 t_fric,
 /// then damping off for one more t_fric to confirm (envelope gas excluded from the
 /// percentile, see [`v_p99`]). Returns an error if that

@@ -190,7 +190,7 @@ pub fn sod_run(nr: usize, n_neigh: f64) -> (usize, f64, f64, f64) {
     let mut cfg = gas_config(Gravity::None, Some([2.0, ly, ly]), g);
     // On a lattice the 1-D expansion doubles the x spacing only; with 50
     // neighbours 2h then spans ~1.5 spacings and the plateau converges to a
-    // wrong state (p* ≈ 0.43); 100 neighbours fix it (docs/decisions.md).
+    // wrong state (p* ≈ 0.43); 100 neighbours fix it (decision S1).
     cfg.hydro.n_neigh = n_neigh;
     let mut sim = Sim::new(cfg, p, 0.0).unwrap();
     let t_end = 0.2;
@@ -235,7 +235,7 @@ fn sod_shock_tube_converges() {
         );
         last = (er, ev, ep);
     }
-    // Finest run: tolerances measured at N = 4608 (see docs/decisions.md).
+    // Finest run: tolerances measured at N = 4608 (see decision S19).
     assert!(last.0 < 0.015 && last.1 < 0.03 && last.2 < 0.02, "{last:?}");
 }
 
@@ -329,7 +329,7 @@ fn evrard_dump() {
 /// collapse in G = M = R = 1 units, t ≈ 1.1, as read from the energy curves
 /// of Evrard (1988, MNRAS 235, 911) and Hernquist & Katz (1989, ApJS 70, 419,
 /// adiabatic-collapse test). The figure could not be re-read from a primary
-/// source in this project's reference corpus (docs/decisions.md, "Evrard");
+/// source in this project's reference corpus (decision S19);
 /// it is consistent with the outer-shell free-fall time π/(2√2) = 1.11 of
 /// the 1/r sphere, and the test also checks against the converged 1-D
 /// Lagrangian solution of [`evrard_lagrangian_1d`] (t = 1.046).

@@ -334,7 +334,7 @@ impl Tree {
             // Barnes–Hut s/d < θ with s the cube side and d measured from the
             // particle to the nearest point of the cell's particle bounding
             // box (a conservative d; with d to the COM the median error at
-            // θ = 0.7 is 1.1–1.6e-3, see docs/decisions.md).
+            // θ = 0.7 is 1.1–1.6e-3, see decision S6).
             let dd = side / theta;
             let de2 = dist2_to_box(x, nd.bmin, nd.bmax);
             let far = !nd.leaf && dd * dd < de2 && dist2_to_box(x, nd.bmin, nd.bmax) >= soft * soft;

@@ -1,6 +1,6 @@
 //! The formation driver: one planetary system through time. The gas and planetesimal disc,
 //! every planet's growth, migration and damping, and the N-body with collisions are coupled
-//! in formation steps (thesis §2.1, formation-model.md §2):
+//! in formation steps ([E17 §2.1, ch. 3]; order and criteria: decisions F1–F3):
 //!
 //! 1. choose the step Δt (10–1e4 yr, [`steps`]);
 //! 2. grow every planet over Δt in the disc as it is at t (solids, envelope, gas limit);
@@ -45,15 +45,15 @@ use tracks::Tracks;
 pub use crate::population::Physics;
 
 /// Default N-body continuation after disc dispersal, yr: none. The thesis' formation model
-/// follows a system until the gas disc's mass falls below 1e-6 M_sun and stops there (seed
-/// line 1207); long-term evolution is a separate study (seed line 1209).
+/// follows a system until the gas disc's mass falls below 1e-6 M_sun and stops there
+/// [E17 §5.2]; long-term evolution is a separate study there.
 pub const DEFAULT_CONTINUATION: f64 = 0.0;
 
 /// Hard end of a run without `t_end` whose disc never disperses, yr.
 pub const T_MAX: f64 = 1e8;
 
 /// Progress-bar estimate of the disc lifetime before the gas loss rate is known, yr (observed
-/// τ_disc ≈ 2.7–3.3 Myr, thesis seed line 203).
+/// τ_disc ≈ 2.7–3.3 Myr, [E17 ch. 2]).
 pub const LIFETIME_GUESS: f64 = 3e6;
 
 /// One embryo's initial state. Angles in rad.
@@ -622,7 +622,7 @@ impl SystemRun {
             self.timing.migration += start.elapsed().as_secs_f64();
         }
         let collisions = ph.collisions;
-        // Masses, radii and disc forces are fixed over the N-body part (thesis seed 635).
+        // Masses, radii and disc forces are fixed over the N-body part [E17 §4.1].
         let planets = &self.planets;
         self.nbody.sim.update_bodies(|bodies| {
             for (b, ((_, p), d)) in bodies.iter_mut().zip(planets.iter().zip(&damping)) {

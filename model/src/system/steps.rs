@@ -1,5 +1,5 @@
-//! The formation step Δt (thesis: "typically 10 to 1e4 yr", seed line 635; the criteria are a
-//! gap of the thesis, chosen here and recorded in docs/decisions.md):
+//! The formation step Δt (thesis: "typically 10 to 1e4 yr", [E17 §4.1]; the criteria are a
+//! gap of the thesis, chosen here and recorded as decision F3):
 //! - each planet's own step control (relative change of core, total mass and a, see
 //!   `planet::growth`);
 //! - the disc: Δt ≤ `rel_change` / |d ln M_gas/dt| of the last step;

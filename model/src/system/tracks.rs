@@ -1,5 +1,5 @@
 //! Per-system tracks: a time series per planet and disc snapshots at a coarse, log-spaced
-//! cadence (docs/decisions.md § Formation driver). They live in the run's serialised state,
+//! cadence (decision F13). They live in the run's serialised state,
 //! so a resumed run has the same tracks as an uninterrupted one.
 //!
 //! Cadence: planets at t = 0 and then whenever a formation step ends past the next mark of a

@@ -30,7 +30,7 @@ pub struct OuterState {
 /// Attached phase, (3.11)–(3.12): p_out = p_disc and
 /// T_out⁴ = T_disc⁴ + 3 τ_out L / (8 π σ r_out²). τ_out is not given by the thesis; we take
 /// the optical depth of disc gas across the outer radius, τ_out = κ(ρ_disc, T_disc) ρ_disc
-/// r_out (Papaloizou & Terquem 1999; docs/decisions.md "Planet envelope").
+/// r_out (Papaloizou & Terquem (1999); decision E6).
 pub fn attached(params: &Params, disc: &Local, r_out: f64, luminosity: f64) -> OuterState {
     let kappa = params.opacity.kappa(disc.rho_mid, disc.t_mid);
     let tau = kappa * disc.rho_mid * r_out;
@@ -42,8 +42,8 @@ pub fn attached(params: &Params, disc: &Local, r_out: f64, luminosity: f64) -> O
     }
 }
 
-/// Detached phase, (3.23)–(3.24) with the digest's corrections: the free-fall speed from the
-/// Hill radius carries its factor 2, v_ff = √(2 G m_t (1/r_out − 1/r_H)) (digest §12 item 10);
+/// Detached phase, [E17 (3.23)–(3.24)] corrected (decision E6): the free-fall speed from the
+/// Hill radius carries its factor 2, v_ff = √(2 G m_t (1/r_out − 1/r_H));
 /// the outer radius is the photosphere, τ_out = 2/3, so the radiative term is L/(4πσr²);
 /// the photospheric opacity is taken at (ρ_disc, T_out).
 pub fn detached(
@@ -70,7 +70,7 @@ pub fn detached(
 
 /// A vertically isothermal disc at one radius as a [`Local`], for tests and benchmarks:
 /// Σ_g in g cm⁻², T in K, a in cm, M_⋆ in g. c_s² = kT/(μ m_H), H = c_s/Ω_K,
-/// ρ_mid = Σ_g / (√(2π) H), p_mid = ρ_mid c_s², ν from α = 2e-3 (thesis §3.4); the slopes
+/// ρ_mid = Σ_g / (√(2π) H), p_mid = ρ_mid c_s², ν from α = 2e-3 [E17 §3.4]; the slopes
 /// are those of the MMSN (Σ ∝ r^{-3/2}, T ∝ r^{-1/2}); no planetesimals.
 pub fn prescribed_disc(sigma_g: f64, t_mid: f64, a: f64, star_mass: f64, eos: &IdealGas) -> Local {
     let cs2 = eos.cs2(t_mid);

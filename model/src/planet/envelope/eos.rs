@@ -1,13 +1,13 @@
 //! Equations of state for the envelope gas, cgs. The thesis uses the Saumon et al. (1995)
-//! tables (seed line 448), which we do not ship. Two ideal-gas options:
+//! tables [E17 §3.2], which we do not ship. Two ideal-gas options:
 //!
-//! * [`IdealGas`]: fixed μ and γ (literature.md §7.2). No critical core mass appears with
+//! * [`IdealGas`]: fixed μ and γ (molecular H₂ + He). No critical core mass appears with
 //!   γ = 7/5 (a convective envelope with γ > 4/3 stays bound for any core); kept for
 //!   analytic tests.
 //! * [`Eos::HydrogenHelium`] (default): an ideal mixture of H₂, H, H⁺, e⁻ and neutral He in
 //!   chemical equilibrium (Saha equations for H₂ ⇌ 2H and H ⇌ H⁺ + e⁻), with H₂ rotation
 //!   (classical) and vibration. Dissociation lowers ∇_ad to ≈ 0.1 at 2000–4000 K, the main
-//!   effect of the SCvH EOS for the envelopes the model meets (literature.md §7.2). ρ, u and
+//!   effect of the SCvH EOS for the envelopes the model meets (decision E2). ρ, u and
 //!   ∇_ad are tabulated once on a (ln p, ln T) grid and interpolated by a bicubic B-spline
 //!   (C², so the adaptive structure integration takes long steps).
 
@@ -53,7 +53,7 @@ impl IdealGas {
         K_B_CGS * t / ((self.gamma - 1.0) * self.mu * M_H_CGS)
     }
 
-    /// Adiabatic gradient ∇_ad = (γ − 1)/γ (dimensionless; digest §12 item 3 sign fixed).
+    /// Adiabatic gradient ∇_ad = (γ − 1)/γ (dimensionless; the sign printed in [E17 (2.20)] fixed).
     #[inline]
     pub fn nabla_ad(&self) -> f64 {
         (self.gamma - 1.0) / self.gamma
@@ -167,7 +167,7 @@ fn mixture(p: f64, t: f64) -> (f64, f64) {
 /// (ln kN, u, ∇_ad) on a regular (ln p, ln T) grid as tensor-product cubic B-spline
 /// coefficients: the interpolant is C², so the structure RHS has no kinks at the cell
 /// boundaries (a bilinear table forced the adaptive integrator to ~100 steps per
-/// integration; docs/decisions.md "Planet envelope").
+/// integration; decision E2).
 struct Table {
     lp0: f64,
     inv_dlp: f64,

@@ -1,6 +1,6 @@
 //! Luminosity from the energy change over a formation step, (3.13)–(3.17), found
-//! self-consistently (the thesis' remedy (a), seed line 470), and the core luminosity (2.23)
-//! with (3.18) in the digest's corrected form. cgs; times in s.
+//! self-consistently (the thesis' remedy (a) [E17 §3.2]), and the core luminosity (2.23)
+//! with [E17 (3.18)] corrected (decision E10). cgs; times in s.
 
 use super::shooting::{solve_attached_near, solve_detached_with};
 use super::{EnvelopeError, Params, Planet, Structure};
@@ -16,14 +16,14 @@ pub struct Step {
     /// Gas accretion rate (m_e(t+Δt) − m_e(t))/Δt, g s⁻¹.
     pub mdot_env: f64,
     /// Core luminosity L_acc + L_cont,core, erg s⁻¹ (diagnostic: already inside the
-    /// envelope's luminosity, seed line 478).
+    /// envelope's luminosity [E17 §3.2]).
     pub core_luminosity: f64,
     /// Structure solves used by the ξ iteration.
     pub iterations: u32,
 }
 
 /// Core luminosity L_acc + L_cont,core in erg s⁻¹: (2.23) G m_c ṁ_c / r_c at the new state
-/// plus (3.18) as corrected in the digest (§12 item 7),
+/// plus [E17 (3.18)] corrected (decision E10),
 /// L_cont = (3/5) G m_c² (1/r_c − 1/r'_c) / Δt with r'_c = r_c(t) ∛(m_c(t+Δt)/m_c(t)).
 /// Masses in g, radii in cm, Δt in s.
 pub fn core_luminosity(m_old: f64, r_old: f64, m_new: f64, r_new: f64, dt: f64) -> f64 {

@@ -1,4 +1,4 @@
-//! Planet envelope structure (thesis §3.3, digest formation-model.md §5.3), cgs throughout.
+//! Planet envelope structure [E17 §2.4, §3.2], cgs throughout.
 //!
 //! A spherical, hydrostatic envelope on a solid core: (2.18)–(2.20) at constant luminosity
 //! ([`structure`]), an ideal H₂/H/H⁺/He mixture in chemical equilibrium ([`eos`]), Bell & Lin grains with a reduction factor

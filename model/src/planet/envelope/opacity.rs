@@ -2,7 +2,7 @@
 //!
 //! Bell & Lin is the disc's law ([`crate::disc::opacity`]); envelopes are thought to hold
 //! fewer, larger grains than the disc, so the grain regimes are scaled by `f_grain`
-//! (literature.md §7.2; Pollack et al. 1996 and Hubickyj et al. 2005 used factors 0.02–0.01).
+//! (decision E3; Pollack et al. (1996) and Hubickyj et al. (2005) used factors 0.02–0.01).
 //! The constant law is the grain opacity of Ikoma, Nakazawa & Emori (2000)'s scaling tests.
 
 use crate::disc::opacity::{ln_kappa_gas, ln_kappa_grains_scaled};

@@ -78,7 +78,7 @@ impl Rhs {
         let nabla_rad = self.rad * libm::exp(ln_kap + ln_p - 4.0 * ln_t) / m;
         // Schwarzschild: convective where ∇_rad > ∇_ad, and convection is efficient, so the
         // gradient is min(∇_rad, ∇_ad). The printed (2.20) "max" would force every layer to
-        // be at least adiabatic (docs/decisions.md "Planet envelope").
+        // be at least adiabatic (decision E1).
         let convective = nabla_rad > st.nabla_ad;
         let nabla = if convective { st.nabla_ad } else { nabla_rad };
         (
