@@ -1,6 +1,6 @@
-//! The gas and planetesimal disc (formation-model.md §3–§4, issue 5).
+//! The gas and planetesimal disc ([E17 §3.1, App. A], issue 5).
 //!
-//! - Gas: eq. (2.8) on a log grid, implicit TR-BDF2 in flux form ([`viscous`]), with sinks
+//! - Gas: [E17 (2.8)] on a log grid, implicit TR-BDF2 in flux form ([`viscous`]), with sinks
 //!   for external and internal photo-evaporation ([`photoevap`]) and planet accretion.
 //! - Thermal structure: one-zone closure of Appendix A with Bell & Lin (1994) opacities
 //!   ([`thermal`], [`opacity`]), looked up in a pre-computed (r, Σ) table or solved directly.

@@ -76,7 +76,7 @@ pub struct DiscParams {
 }
 
 impl Default for DiscParams {
-    /// The issue-5 example disc with the documented defaults (docs/decisions.md § Disc).
+    /// The issue-5 example disc with the documented defaults (decisions DI1–DI23).
     fn default() -> Self {
         DiscParams {
             m_star: 1.0,

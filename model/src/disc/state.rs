@@ -9,7 +9,7 @@ use crate::units::{AU_CM, M_SUN_G, YEAR_S};
 use crate::validation::Invalid;
 use serde::{Deserialize, Serialize};
 
-/// Gas mass below which the disc counts as dispersed, M_sun (thesis seed line 1207).
+/// Gas mass below which the disc counts as dispersed, M_sun [E17 §5.2].
 pub const DISPERSAL_MASS: f64 = 1e-6;
 
 /// Full, serialisable disc state.
