@@ -1,11 +1,9 @@
-//! The `popsynth` command's library: command implementations, benchmarks and plots, so
-//! that `cargo bench` and `popsynth bench …` share one implementation.
+//! The `popsynth` command's library: one module per command (the benchmarks are the
+//! `bench` crate, the plots the `plot` crate).
 
-pub mod bench;
 pub mod collide_cmd;
 pub mod demo;
 pub mod export;
-pub mod plot;
 pub mod query;
 pub mod report;
 pub mod requeue_cancel;

@@ -1,8 +1,8 @@
 //! `popsynth`: run scenes, benchmarks and (in later issues) populations.
 
 use anyhow::Result;
+use bench::BenchOptions;
 use clap::{Parser, Subcommand};
-use coordinator::bench::{self, BenchOptions};
 use coordinator::collide_cmd::{self, CollideArgs};
 use coordinator::scene_cmd;
 use coordinator::{demo, export, query, report, requeue_cancel, status, submit};
@@ -158,7 +158,7 @@ enum Command {
     /// Example: popsynth bench nbody --out bench-out
     Bench {
         #[command(subcommand)]
-        area: BenchArea,
+        area: bench::Area,
         /// Output directory.
         #[arg(long, default_value = "bench-out", global = true)]
         out: PathBuf,
@@ -203,80 +203,6 @@ enum SceneAction {
         #[command(flatten)]
         db: DbArg,
     },
-}
-
-#[derive(Subcommand)]
-enum BenchArea {
-    /// N-body integrators: wall time against energy error, with REBOUND alongside if it is
-    /// installed (python3 -m pip install rebound reboundx).
-    Nbody {
-        /// Skip the REBOUND comparison.
-        #[arg(long)]
-        no_rebound: bool,
-    },
-    /// Job system: claim + complete overhead per job (SQLite, and PostgreSQL when
-    /// POPSYNTH_PG_URL names a server), submit time vs population size, status time vs
-    /// database size (up to 1e6 jobs).
-    ///
-    /// Example: POPSYNTH_PG_URL=postgres://postgres@127.0.0.1:54329 popsynth bench jobs
-    Jobs,
-    /// SPH: particle-updates per second (hydro, gravity) at N = 1e4, 1e5 on 1 and 2
-    /// threads, wall time per simulated hour of an Earth-mass impact, tree opening angle
-    /// against force error, the 1-D profile CSV for the WoMa comparison; `--convergence`
-    /// runs the largest-remnant study against Leinhardt & Stewart (2012).
-    ///
-    /// Example: popsynth bench sph --scaling --out bench-out
-    Sph(bench::sph::SphArgs),
-    /// Scaling laws against SPH over a grid of giant impacts (γ × v/v_esc × angle), each run
-    /// as the SPH scene a formation run would hand to an SPH job: regimes, largest-remnant
-    /// masses and cost, in impacts.csv and impacts.png.
-    ///
-    /// Example: popsynth bench impacts --n 4000 --hours 24 --out bench-out
-    Impacts(bench::impacts::ImpactArgs),
-    /// Collision outcome model: cost of one resolve per regime, and the two-body remnant
-    /// placement against integrating the relative orbit (wall time against error).
-    Collision,
-    /// Gas disc: LBP run time vs L1 error (TR-BDF2, backward Euler), thermal table vs
-    /// direct solve, and the full disc evolution to dispersal (target < 1 s).
-    ///
-    /// Example: popsynth bench disc --out bench-out
-    Disc,
-    /// Population initial conditions: sampler cost, and the lifetimes of sampled discs run
-    /// disc-only (median, range, against the sampled targets). `--calibrate` instead runs
-    /// the lifetime ↔ wind grid and writes lifetime_wind.csv (shipped in model/data/).
-    ///
-    /// Example: nice popsynth bench population --calibrate --out bench-out
-    Population {
-        /// Run the lifetime ↔ wind calibration grid.
-        #[arg(long)]
-        calibrate: bool,
-        /// Number of sampled discs to run (default 1000, --quick 40).
-        #[arg(long)]
-        n_discs: Option<usize>,
-    },
-
-    /// Single-planet scene (deploy/scenes/planet.toml) to its end, with and without
-    /// migration: wall time against final-mass error over the step control.
-    ///
-    /// Example: popsynth bench planet-scene --out bench-out
-    PlanetScene,
-    /// Planet envelope: cost of one solve (target < 1 ms), ODE tolerance vs M_env error,
-    /// the robustness grid (failures counted by reason) and the critical core mass scaling.
-    ///
-    /// Example: popsynth bench planet --out bench-out
-    Planet,
-
-    /// Formation driver: one 10-embryo system (thesis placement 0.2–20 AU) with the wall
-    /// time split by component and extrapolated to 10 Myr, the same without skips, and
-    /// work against precision over an ensemble at two accuracies (KS of final masses, a,
-    /// collision counts).
-    ///
-    /// Example: nice popsynth bench formation --quick --out bench-out
-    Formation(bench::formation::FormationArgs),
-
-    /// Migration: cost of one time-scale evaluation per torque model, and a migration map
-    /// (Γ/Γ₀, τ_a, τ_e against mass at 1, 5.2 and 10 AU) in the default disc.
-    Migration,
 }
 
 fn main() -> Result<()> {
@@ -366,22 +292,7 @@ fn main() -> Result<()> {
         Command::Collide(args) => collide_cmd::run(&args),
         Command::Bench { area, out, quick } => {
             std::fs::create_dir_all(&out)?;
-            let opts = BenchOptions { out, quick };
-            match area {
-                BenchArea::Nbody { no_rebound } => bench::nbody::run(&opts, !no_rebound),
-                BenchArea::Jobs => bench::jobs::run(&opts),
-                BenchArea::Sph(args) => bench::sph::run(&opts, &args),
-                BenchArea::Impacts(args) => bench::impacts::run(&opts, &args),
-                BenchArea::Collision => bench::collision::run(&opts),
-                BenchArea::Disc => bench::disc::run(&opts),
-                BenchArea::Population { calibrate, n_discs } => {
-                    bench::population::run(&opts, calibrate, n_discs)
-                }
-                BenchArea::PlanetScene => bench::planet_scene::run_bench(&opts),
-                BenchArea::Planet => bench::planet::run(&opts),
-                BenchArea::Migration => bench::migration::run(&opts),
-                BenchArea::Formation(args) => bench::formation::run_bench(&opts, &args),
-            }
+            bench::run(area, &BenchOptions { out, quick })
         }
     }
 }

@@ -15,7 +15,7 @@ use jobs::{OpenMode, Store};
 use serde_json::{json, Value};
 use sqlx::{AssertSqlSafe, Row};
 
-use crate::plot::{self, ColorPoint, Scale, Stack};
+use plot::{self, ColorPoint, Scale, Stack};
 
 /// Planet classes by total mass m, M⊕: (name, lo, hi) with lo < m ≤ hi. Giants are above
 /// 100 M⊕, super-Earths 1–10 M⊕ (the README's SQL uses the same bounds).

@@ -6,6 +6,7 @@
 //! kind unambiguous. Times in yr (Gaussian year, G = 4π² in AU, M_sun, yr).
 
 pub mod disc;
+pub mod drive;
 pub mod formation;
 pub mod nbody;
 pub mod planet;

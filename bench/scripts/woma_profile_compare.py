@@ -4,7 +4,7 @@
 Usage:
     popsynth bench sph --profile --out bench-out      # writes sph_profile_fe_granite_*.csv
     python3 -m pip install woma                         # GPL: used here as an oracle only
-    python3 coordinator/bench-scripts/woma_profile_compare.py \
+    python3 bench/scripts/woma_profile_compare.py \
         [--csv bench-out/sph_profile_fe_granite_cold_curve.csv]   # or ..._constant_u.csv
 
 The body: M = 1 M_E (popsynth's M_EARTH_KG), core mass fraction 0.3, Tillotson iron core and

@@ -9,12 +9,12 @@
 //!
 //! Units: masses M⊕ on the axes, times yr (Gaussian).
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
+use crate::BenchOptions;
 use anyhow::{anyhow, Result};
 use model::disc::{Disc, DiscParams};
 use model::migration::{timescales, Input, Params, Regime, TorqueModel};
 use model::units::M_EARTH_MSUN;
+use plot::{self, Scale, Series};
 use std::hint::black_box;
 use std::time::Instant;
 

@@ -8,8 +8,7 @@
 //!    0.1–50 AU × T 10–2000 K; failures counted by reason.
 //! 4. Critical core mass against ṁ_c and κ (Ikoma et al. 2000 scaling).
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
+use crate::BenchOptions;
 use anyhow::{bail, Result};
 use model::disc::Local;
 use model::planet::envelope::{
@@ -17,6 +16,7 @@ use model::planet::envelope::{
     IdealGas, Opacity, Params, Planet,
 };
 use model::units::{AU_CM, G_CGS, M_EARTH_KG, M_SUN_G, YEAR_S};
+use plot::{self, Scale, Series};
 use std::collections::BTreeMap;
 use std::time::Instant;
 

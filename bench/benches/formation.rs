@@ -1,8 +1,8 @@
 //! `cargo bench --bench formation`: the formation-driver benchmark in quick mode (the same
 //! code as `popsynth bench formation --quick`), written to target/bench-out.
 
-use coordinator::bench::formation::{run_bench, FormationArgs};
-use coordinator::bench::BenchOptions;
+use bench::formation::{run_bench, FormationArgs};
+use bench::BenchOptions;
 
 fn main() -> anyhow::Result<()> {
     // `cargo test --all-targets` runs bench targets without `--bench`: do nothing then.

@@ -5,14 +5,15 @@
 //! `impacts.png` (SPH against scaling-law largest-remnant mass). `--quick`: 1000 particles,
 //! 2 h after contact.
 
-use super::BenchOptions;
-use crate::plot::{self, ColorPoint, Scale};
-use crate::sph_cmd::{cached_body, BodyInput, ImpactScene};
+use crate::local_impact::cached_body;
+use crate::BenchOptions;
 use anyhow::{Context, Result};
 use model::collision::{setup_pair, setup_relative, CollisionModel, Regime, Resolver, Units};
 use model::impact::outcome::regime_class;
 use model::scene::sph::SphRun;
+use model::scene::sph::{BodyInput, SphScene};
 use model::units::{G_SI, M_EARTH_KG};
+use plot::{self, ColorPoint, Scale};
 use std::time::Instant;
 
 /// Grid and resolution of the comparison.
@@ -95,7 +96,7 @@ pub fn run(opts: &BenchOptions, args: &ImpactArgs) -> Result<()> {
     for &gamma in &args.gamma {
         for &v in &args.v {
             for &angle in &args.angle {
-                let scene = ImpactScene {
+                let scene = SphScene {
                     kind: "sph".into(),
                     target: BodyInput::new(args.target, 0.3),
                     impactor: BodyInput::new(args.target * gamma, 0.3),
@@ -164,7 +165,7 @@ pub fn run(opts: &BenchOptions, args: &ImpactArgs) -> Result<()> {
 
 /// The LS12 outcome of `scene` at contact for body radii `rt`, `ri` (m): regime, M_lr and
 /// M_slr (M⊕).
-pub(crate) fn scaling_law(scene: &ImpactScene, rt: f64, ri: f64) -> Result<(Regime, f64, f64)> {
+pub(crate) fn scaling_law(scene: &SphScene, rt: f64, ri: f64) -> Result<(Regime, f64, f64)> {
     let (mt, mi) = (
         scene.target.mass_earth * M_EARTH_KG,
         scene.impactor.mass_earth * M_EARTH_KG,

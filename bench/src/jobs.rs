@@ -13,9 +13,9 @@ use anyhow::{Context, Result};
 use jobs::{BodyRow, Completion, OpenMode, Store};
 use sqlx::AssertSqlSafe;
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
-use crate::submit;
+use crate::submit_spec;
+use crate::BenchOptions;
+use plot::{self, Scale, Series};
 
 /// A small two-body scene as an inline `[[scene]]` table, varied by `i`.
 fn inline_scene(i: usize) -> String {
@@ -105,7 +105,7 @@ async fn claim_complete(db: &Db, n: usize, conc: usize) -> Result<f64> {
         "name = \"overhead\"\n{}",
         (0..n).map(inline_scene).collect::<String>()
     );
-    let r = submit::resolve_text(&spec, Path::new("."))?;
+    let r = submit_spec::resolve_text(&spec, Path::new("."))?;
     let store = Store::open(&db.url, OpenMode::Create, conc as u32 + 1).await?;
     store.submit(&r.population, &r.systems).await?;
     let start = Instant::now();
@@ -159,7 +159,7 @@ async fn submit_time(db: &Db, n: usize) -> Result<(f64, f64)> {
         (0..n).map(inline_scene).collect::<String>()
     );
     let t0 = Instant::now();
-    let r = submit::resolve_text(&spec, Path::new("."))?;
+    let r = submit_spec::resolve_text(&spec, Path::new("."))?;
     let t_resolve = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let store = Store::open(&db.url, OpenMode::Create, 1).await?;

@@ -1,7 +1,7 @@
 //! N-body work–precision: wall time against energy error for every integrator over a range
 //! of accuracy settings, on the outer Solar System (1e5 yr) and a compact system of 20
 //! embryos with disc forces (1e4 yr). REBOUND (IAS15, WHFast, TRACE) runs on the same
-//! initial conditions through `bench-scripts/rebound_nbody.py` when it is installed; it is
+//! initial conditions through `scripts/rebound_nbody.py` when it is installed; it is
 //! an external oracle only, never linked.
 //!
 //! Run time: best wall time of 3 runs, for both codes.
@@ -9,13 +9,13 @@
 //! work, so for the embryo system it is |E_end − E_ref|/|E_ref| against an IAS15 run at
 //! ε = 1e-11 instead.
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
-use crate::scene_cmd;
+use crate::BenchOptions;
+use crate::{scenes_dir, shipped_scene, timed_run};
 use anyhow::{Context, Result};
 use model::scene::nbody::{IntegratorName, NbodyScene};
 use model::scene::{Scene, SceneRun};
-use std::path::{Path, PathBuf};
+use plot::{self, Scale, Series};
+use std::path::Path;
 use std::process::Command;
 
 /// Each configuration runs this many times; the best wall time counts (the machine is
@@ -34,12 +34,8 @@ pub struct Point {
     pub steps: u64,
 }
 
-fn scenes_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../deploy/scenes")
-}
-
 fn load(name: &str, t_end: f64) -> Result<NbodyScene> {
-    let Scene::Nbody(mut s) = scene_cmd::load_scene(&scenes_dir().join(name))? else {
+    let Scene::Nbody(mut s) = shipped_scene(name)? else {
         anyhow::bail!("{name} is not an N-body scene");
     };
     s.t_end = t_end;
@@ -66,9 +62,9 @@ fn measure(
     s.nbody.epsilon = eps;
     s.nbody.dt = dt;
     let scene = Scene::Nbody(s);
-    let (run, mut wall) = scene_cmd::run_to_end(&scene)?;
+    let (run, mut wall) = timed_run(&scene)?;
     for _ in 1..REPEAT {
-        wall = wall.min(scene_cmd::run_to_end(&scene)?.1);
+        wall = wall.min(timed_run(&scene)?.1);
     }
     let r = run.result();
     let error = match reference {
@@ -163,7 +159,7 @@ pub fn run(opts: &BenchOptions, with_rebound: bool) -> Result<()> {
     let mut points = sweep("outer-solar-system", &oss, period(5.2), None)?;
     let mut reference = compact.clone();
     reference.nbody.epsilon = Some(1e-11);
-    let (ref_run, _) = scene_cmd::run_to_end(&Scene::Nbody(reference))?;
+    let (ref_run, _) = timed_run(&Scene::Nbody(reference))?;
     let e_ref = final_energy(&ref_run);
     points.extend(sweep(
         "compact-embryos",
@@ -244,7 +240,7 @@ pub fn run(opts: &BenchOptions, with_rebound: bool) -> Result<()> {
 /// Run the REBOUND script on the same scenes (case, t_end, inner period, whether the error is
 /// against its own reference run); its CSV has the same columns.
 fn rebound(opts: &BenchOptions, cases: &[(&str, f64, f64, bool)]) -> Result<Vec<Point>> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("bench-scripts/rebound_nbody.py");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/rebound_nbody.py");
     let mut pts = Vec::new();
     for (case, t_end, p_inner, own_reference) in cases {
         let out = opts.out.join(format!("rebound-{case}.csv"));

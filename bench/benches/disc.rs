@@ -1,7 +1,7 @@
 //! `cargo bench --bench disc`: the disc work–precision benchmark in quick mode (the same
 //! code as `popsynth bench disc --quick`), written to target/bench-out.
 
-use coordinator::bench::{disc, BenchOptions};
+use bench::{disc, BenchOptions};
 
 fn main() -> anyhow::Result<()> {
     // `cargo test --all-targets` runs bench targets without `--bench`: do nothing then.

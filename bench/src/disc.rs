@@ -9,9 +9,8 @@
 //! 3. The full disc of `deploy/scenes/disc.toml` evolved to dispersal at the default
 //!    resolution: wall time (target < 1 s) and lifetime against the largest step.
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
-use crate::scene_cmd;
+use crate::BenchOptions;
+use crate::{shipped_scene, timed_run};
 use anyhow::{Context, Result};
 use model::disc::lbp::l1_errors;
 use model::disc::thermal::ThermalTable;
@@ -19,7 +18,7 @@ use model::disc::viscous::Scheme;
 use model::disc::{Disc, DiscParams};
 use model::scene::{Scene, SceneRun};
 use model::units::AU_CM;
-use std::path::Path;
+use plot::{self, Scale, Series};
 use std::time::Instant;
 
 /// LBP comparison times, in units of the viscous time t_s.
@@ -324,13 +323,12 @@ fn disc_thermal(d: &Disc) -> model::disc::thermal::ThermalParams {
 }
 
 fn evolution(opts: &BenchOptions) -> Result<()> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../deploy/scenes/disc.toml");
-    let scene = match scene_cmd::load_scene(&path)? {
+    let scene = match shipped_scene("disc.toml")? {
         Scene::Disc(s) => s,
-        other => anyhow::bail!("{} is a {} scene", path.display(), other.kind()),
+        other => anyhow::bail!("disc.toml is a {} scene", other.kind()),
     };
     let run = |s: &model::scene::disc::DiscScene| -> Result<(f64, serde_json::Value)> {
-        let (r, wall) = scene_cmd::run_to_end(&Scene::Disc(s.clone()))?;
+        let (r, wall) = timed_run(&Scene::Disc(s.clone()))?;
         let SceneRun::Disc(_) = &r else {
             anyhow::bail!("not a disc run")
         };

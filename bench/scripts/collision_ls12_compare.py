@@ -2,7 +2,7 @@
 """Compare popsynth's `ls2012`/`sl2012` remnant masses with the published LS12/SL12 relations
 and statements, and list where they differ.
 
-Usage:  python3 coordinator/bench-scripts/collision_ls12_compare.py [--popsynth PATH] [--out DIR]
+Usage:  python3 bench/scripts/collision_ls12_compare.py [--popsynth PATH] [--out DIR]
 
 What it checks (stdlib only; calls `popsynth collide --json` for every case):
 

@@ -1,7 +1,7 @@
-//! `cargo bench --bench nbody`: the N-body work–precision benchmark in quick mode (the same
-//! code as `popsynth bench nbody --quick`), written to target/bench-out.
+//! `cargo bench --bench population`: sampler cost and sampled-disc lifetimes in quick mode
+//! (the same code as `popsynth bench population --quick`), written to target/bench-out.
 
-use coordinator::bench::{nbody, BenchOptions};
+use bench::{population, BenchOptions};
 
 fn main() -> anyhow::Result<()> {
     // `cargo test --all-targets` runs bench targets without `--bench`: do nothing then.
@@ -10,5 +10,5 @@ fn main() -> anyhow::Result<()> {
     }
     let out = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/bench-out");
     std::fs::create_dir_all(&out)?;
-    nbody::run(&BenchOptions { out, quick: true }, true)
+    population::run(&BenchOptions { out, quick: true }, false, None)
 }

@@ -4,16 +4,15 @@
 //! several step controls `rel_change`: wall time against the relative error of the final
 //! planet mass and a, against a run at a quarter of the smallest `rel_change`.
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
-use crate::scene_cmd;
+use crate::BenchOptions;
+use crate::{shipped_scene, timed_run};
 use anyhow::Result;
 use model::scene::planet::PlanetScene;
 use model::scene::Scene;
-use std::path::Path;
+use plot::{self, Scale, Series};
 
 fn run(s: &PlanetScene) -> Result<(f64, serde_json::Value)> {
-    let (r, wall) = scene_cmd::run_to_end(&Scene::Planet(s.clone()))?;
+    let (r, wall) = timed_run(&Scene::Planet(s.clone()))?;
     Ok((wall, r.result()))
 }
 
@@ -24,10 +23,9 @@ fn mass(v: &serde_json::Value) -> f64 {
 
 /// `popsynth bench planet-scene`.
 pub fn run_bench(opts: &BenchOptions) -> Result<()> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../deploy/scenes/planet.toml");
-    let shipped = match scene_cmd::load_scene(&path)? {
+    let shipped = match shipped_scene("planet.toml")? {
         Scene::Planet(s) => s,
-        other => anyhow::bail!("{} is a {} scene", path.display(), other.kind()),
+        other => anyhow::bail!("planet.toml is a {} scene", other.kind()),
     };
     let fixed_a = PlanetScene {
         migration: false,

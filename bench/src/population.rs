@@ -8,11 +8,11 @@
 //!   `--quick` 40) run disc-only to dispersal: target against measured lifetime (the
 //!   calibration's error), median and range, as `population_lifetimes.csv` and a CDF plot.
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
+use crate::BenchOptions;
 use anyhow::{anyhow, Context, Result};
 use model::population::calibration::{self, Curve, GridPoint, CALIBRATION_T_END, HEADER};
 use model::population::{andrews, disc_params, Population, PopulationSpec};
+use plot::{self, Scale, Series};
 use rayon::prelude::*;
 use std::io::Write;
 use std::time::Instant;

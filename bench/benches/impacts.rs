@@ -2,8 +2,8 @@
 //! same code as `popsynth bench impacts --quick`: 1000 particles, 2 h after contact), written
 //! to target/bench-out.
 
-use coordinator::bench::impacts::{run, ImpactArgs};
-use coordinator::bench::BenchOptions;
+use bench::impacts::{run, ImpactArgs};
+use bench::BenchOptions;
 
 fn main() -> anyhow::Result<()> {
     // `cargo test --all-targets` runs bench targets without `--bench`: do nothing then.

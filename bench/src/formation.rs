@@ -14,8 +14,7 @@
 //! and collision rates (no disc, growth or migration work then). The N-body rate is per
 //! simulated year at a fixed hybrid step, so bodies lost to collisions make this an upper bound.
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
+use crate::BenchOptions;
 use anyhow::{Context, Result};
 use model::collision::CollisionModel;
 use model::migration;
@@ -27,6 +26,7 @@ use model::population::{sample_system, stats, PopulationSpec, SystemDraw};
 use model::system::steps::StepControl;
 use model::system::{Config, Embryo, Fate, NbodyConfig, SystemRun, Timing};
 use model::units::{G_AU_MSUN_YR, M_SUN_G};
+use plot::{self, Scale, Series};
 use rayon::prelude::*;
 use std::time::Instant;
 

@@ -13,14 +13,14 @@
 //!   N = 2e3, 1e4, 5e4 (`--n`) against the Leinhardt & Stewart (2012)
 //!   prediction of `model::collision` (`ls2012`) for the same impact;
 //! - `--profile`: the 1-D hydrostatic profile of an Earth-mass Fe/granite body
-//!   as CSV, for `bench-scripts/woma_profile_compare.py` (WoMa oracle).
+//!   as CSV, for `scripts/woma_profile_compare.py` (WoMa oracle).
 //!
 //! The machine load average is written next to every timing.
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
-use crate::sph_cmd::{run_scene_observed, BodyInput, ImpactScene, SphScene};
+use crate::local_impact::{run_scene_observed, LocalImpactScene};
+use crate::BenchOptions;
 use anyhow::{Context, Result};
+use model::scene::sph::{BodyInput, SphScene};
 use model::sph::eos::{EosTable, TillotsonMaterial};
 use model::sph::hydro::{derivatives, Gravity};
 use model::sph::integrate::Sim;
@@ -33,6 +33,7 @@ use model::sph::vec3::{add, norm, sub};
 use model::sph::Particles;
 use model::units::G_SI;
 use model::units::M_EARTH_KG;
+use plot::{self, Scale, Series};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -315,9 +316,14 @@ fn body_input(mass_earth: f64) -> BodyInput {
     }
 }
 
-fn impact_scene(n: usize, separation: f64, duration_h: f64, out: &std::path::Path) -> SphScene {
-    SphScene {
-        impact: ImpactScene {
+fn impact_scene(
+    n: usize,
+    separation: f64,
+    duration_h: f64,
+    out: &std::path::Path,
+) -> LocalImpactScene {
+    LocalImpactScene {
+        impact: SphScene {
             kind: "sph".into(),
             target: body_input(TARGET_EARTH),
             impactor: body_input(IMPACTOR_EARTH),
@@ -413,7 +419,7 @@ fn impact_wall_time(opts: &BenchOptions, args: &SphArgs) -> Result<()> {
 /// `sph_profile_fe_granite_<thermal>.csv` (r m, m kg, ρ kg m⁻³, p Pa, u J kg⁻¹,
 /// id) with the spec and radii in `sph_profile_fe_granite_<thermal>.json`, for
 /// both thermal models:
-/// the body `bench-scripts/woma_profile_compare.py` rebuilds with WoMa.
+/// the body `scripts/woma_profile_compare.py` rebuilds with WoMa.
 fn profile_csv(opts: &BenchOptions) -> Result<()> {
     for (thermal, tag) in [
         (ThermalModel::ConstantU, "constant_u"),
@@ -516,7 +522,7 @@ fn convergence(opts: &BenchOptions, args: &SphArgs) -> Result<()> {
     );
     let geo: ImpactGeometry = probe.geometry(rt, ri);
     let t_contact_h = -geo.start(G_SI).map_err(|e| anyhow::anyhow!("{e}"))?.t0 / 3600.0;
-    let (regime, ls_lr, ls_slr) = super::impacts::scaling_law(&probe, rt, ri)?;
+    let (regime, ls_lr, ls_slr) = crate::impacts::scaling_law(&probe, rt, ri)?;
     let regime = serde_json::to_string(&regime)?;
     eprintln!(
         "LS2012 ({regime}): M_lr = {:.4} M_E, M_slr = {:.4} M_E; first contact {t_contact_h:.3} h after start",

@@ -10,13 +10,13 @@
 //!
 //! Units: N-body (AU, M_sun, yr, G = 4π²).
 
-use super::BenchOptions;
-use crate::plot::{self, Scale, Series};
+use crate::BenchOptions;
 use anyhow::{bail, Result};
 use model::collision::{
     outgoing_state, setup_pair, setup_relative, Body, CollisionModel, Outcome, Resolver, Units,
 };
 use model::units::{AU_M, G_AU_MSUN_YR, M_EARTH_MSUN, M_SUN_KG};
+use plot::{self, Scale, Series};
 use std::hint::black_box;
 use std::time::Instant;
 
