@@ -14,6 +14,7 @@ pub mod migration;
 pub mod nbody;
 pub mod planet;
 pub mod population;
+pub mod run;
 pub mod scene;
 pub mod sph;
 pub mod system;

@@ -4,9 +4,9 @@
 use super::outcome::{regime_class, remnant_bodies, SphOutcome};
 use super::{Contact, ImpactRequest, Prediction, Resolution, SphMode, SphNote};
 use crate::nbody::Body;
+use crate::run::RunError;
 use crate::scene::nbody::{impact_of, Collided, Envelope, EventRecord, NbodyRun, Pending};
 use crate::scene::sph::{BodyInput, SphScene};
-use crate::scene::RunError;
 use crate::units::M_EARTH_MSUN;
 
 /// An envelope needs this many SPH particles to be a layer of its own; a thinner one counts

@@ -23,8 +23,9 @@
 //! `planetesimal_density` (g cm⁻³); `[output]` `per_decade` (snapshots per decade of time
 //! after 1e3 yr, besides t = 0 and the end) or `times` (yr, increasing).
 
-use super::{from_table, Progress, RunError, SceneError};
+use super::{from_table, SceneError};
 use crate::disc::{check, Disc, DiscParams, Forcing, ParamError, Profile, Taken, ThermalMode};
+use crate::run::{Progress, RunError};
 use serde::{Deserialize, Serialize};
 
 impl From<ParamError> for SceneError {

@@ -44,7 +44,7 @@
 //! `max_envelope_fraction`, `particles`, `duration`, `max_jobs`, ...).
 
 use super::disc::{params_with_solids, tables, DiscToml, StarToml};
-use super::{check, from_table, Progress, RunError, SceneError};
+use super::{check, from_table, SceneError};
 use crate::collision::CollisionModel;
 use crate::impact::{ImpactRequest, Resolution, SphMode, SphPolicy};
 use crate::migration;
@@ -53,6 +53,7 @@ use crate::nbody::hybrid::Hybrid;
 use crate::nbody::ias15::{self, Ias15};
 use crate::nbody::Integrator;
 use crate::planet::growth::Params as GrowthParams;
+use crate::run::{Progress, RunError};
 use crate::system::steps::StepControl;
 use crate::system::{Config, Embryo, NbodyConfig, Physics, SystemRun, DEFAULT_CONTINUATION};
 use crate::units::G_AU_MSUN_YR;

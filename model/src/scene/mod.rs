@@ -11,6 +11,7 @@ pub mod nbody;
 pub mod planet;
 pub mod sph;
 
+use crate::run::{Progress, RunError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -59,24 +60,6 @@ pub enum Scene {
     Formation(formation::FormationScene),
     /// A giant impact in SPH.
     Sph(sph::SphScene),
-}
-
-/// A run failed after it started (a numerical breakdown, never bad input).
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum RunError {
-    #[error("run: {0}")]
-    Numerical(String),
-}
-
-/// Where a run stands after a slice.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Progress {
-    /// Simulated time reached, yr.
-    pub t: f64,
-    /// Simulated end time, yr.
-    pub t_end: f64,
-    /// True once the run is complete.
-    pub done: bool,
 }
 
 /// The whole resumable state of a scene's run. Serialising it (e.g. with serde_json,

@@ -3,7 +3,7 @@
 //!
 //! Units: AU, M_sun, Gaussian year (G = 4π²); velocities AU/yr; angles in degrees.
 
-use super::{from_table, Progress, RunError, SceneError};
+use super::{from_table, SceneError};
 use crate::collision::{self, CollisionModel, EnvelopeOutcome, Regime, Resolver, Units};
 use crate::impact::{ImpactRequest, SphNote, SphPolicy};
 use crate::nbody::bs::{self, Bs};
@@ -13,6 +13,7 @@ use crate::nbody::ias15::{self, Ias15};
 use crate::nbody::simulation::{Simulation, Stop, DEFAULT_R_EJECT};
 use crate::nbody::whfast::WhFast;
 use crate::nbody::{vec3, Body, Damping, EventKind, Integrator, Star};
+use crate::run::{Progress, RunError};
 use crate::units::G_AU_MSUN_YR;
 use serde::{Deserialize, Serialize};
 use serde_json::json;

@@ -32,12 +32,13 @@
 //! `planetesimal_density` are set from `[solids]` and may not be given here.
 
 use super::disc::{params_with_solids, tables, DiscToml, StarToml};
-use super::{check, from_table, Progress, RunError, SceneError};
+use super::{check, from_table, SceneError};
 use crate::disc::{Disc, DiscParams};
 use crate::migration;
 use crate::planet::envelope::Opacity;
 use crate::planet::growth::{OrbitTimescales, Params, Planet, M_EARTH_G};
 use crate::planet::track::TrackPoint;
+use crate::run::{Progress, RunError};
 use crate::units::M_SUN_G;
 use serde::{Deserialize, Serialize};
 

@@ -19,8 +19,9 @@
 //! core_fraction = 0.3
 //! ```
 
-use super::{Progress, RunError, SceneError};
+use super::SceneError;
 use crate::impact::SphOutcome;
+use crate::run::{Progress, RunError};
 use crate::sph::analysis::{analyse, escaping_mask, Analysis};
 use crate::sph::eos::TillotsonMaterial;
 use crate::sph::integrate::{Sim, SimConfig, SimState};
