@@ -2,18 +2,48 @@
 //! in resolve mode, parks the run), and an SPH outcome becomes remnant bodies.
 
 use super::outcome::{regime_class, remnant_bodies, SphOutcome};
-use super::{Contact, ImpactRequest, Prediction, Resolution, SphMode, SphNote};
-use crate::nbody::Body;
+use super::{Contact, ImpactRequest, Prediction, Resolution, SphMode, SphPolicy};
+use crate::nbody::contact::{impact_of, Collided};
+use crate::nbody::{Body, ContactHook, Envelope, EventRecord, NbodyRun, Pending, SphNote};
 use crate::run::RunError;
-use crate::scene::nbody::{impact_of, Collided, Envelope, EventRecord, NbodyRun, Pending};
 use crate::scene::sph::{BodyInput, SphScene};
 use crate::units::M_EARTH_MSUN;
+use serde::{Deserialize, Serialize};
 
 /// An envelope needs this many SPH particles to be a layer of its own; a thinner one counts
 /// as mantle mass (as the scaling laws count envelopes ≤ 1 % as remnant mass, D8).
 pub const MIN_ENVELOPE_PARTICLES: f64 = 10.0;
 
-impl NbodyRun {
+/// The SPH hand-off's state in a run's N-body, serialised inside the run.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct SphHandOff {
+    /// The policy; None: the collision model settles every collision.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sph: Option<SphPolicy>,
+    /// The collision parked for its SPH outcome (resolve mode); nothing advances meanwhile.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pending: Option<Pending>,
+    /// Every SPH request made so far, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub impacts: Vec<ImpactRequest>,
+}
+
+impl ContactHook for SphHandOff {
+    fn contact(
+        run: &mut NbodyRun<Self>,
+        i: usize,
+        j: usize,
+        record: &mut EventRecord,
+    ) -> Result<bool, RunError> {
+        run.hand_off(i, j, record)
+    }
+
+    fn parked(&self) -> bool {
+        self.pending.is_some()
+    }
+}
+
+impl NbodyRun<SphHandOff> {
     /// Applies the SPH policy to the contact of bodies `i`, `j`: notes the decision in
     /// `record`, queues a request, and in resolve mode parks the run (returns true; the
     /// collision is then settled by [`NbodyRun::resolve_pending`]).
@@ -23,7 +53,7 @@ impl NbodyRun {
         j: usize,
         record: &mut EventRecord,
     ) -> Result<bool, RunError> {
-        let Some(policy) = self.sph.clone().filter(|p| p.mode != SphMode::Off) else {
+        let Some(policy) = self.hook.sph.clone().filter(|p| p.mode != SphMode::Off) else {
             return Ok(false);
         };
         let (a, b) = (&self.sim.bodies[i], &self.sim.bodies[j]);
@@ -87,9 +117,7 @@ impl NbodyRun {
             }
         };
         // The collision model's outcome of the same contact, on a copy.
-        let mut probe = self.clone();
-        probe.sph = None;
-        let predicted = probe.collide(i, j)?;
+        let predicted = self.clone().collide(i, j)?;
         let msum: f64 = predicted.masses.iter().sum();
         let to_e = |m: f64| m / M_EARTH_MSUN;
         let request = ImpactRequest {
@@ -124,7 +152,7 @@ impl NbodyRun {
             },
             max_jobs: policy.max_jobs,
         };
-        self.impacts.push(request);
+        self.hook.impacts.push(request);
         if policy.mode == SphMode::Record {
             record.sph = Some(SphNote {
                 key: Some(key),
@@ -136,7 +164,7 @@ impl NbodyRun {
             });
             return Ok(false);
         }
-        self.pending = Some(Pending {
+        self.hook.pending = Some(Pending {
             i,
             j,
             record: record.clone(),
@@ -147,18 +175,19 @@ impl NbodyRun {
 
     /// The request of the parked collision, if any.
     pub fn pending_impact(&self) -> Option<&ImpactRequest> {
-        let p = self.pending.as_ref()?;
-        self.impacts.iter().find(|r| r.key == p.key)
+        let p = self.hook.pending.as_ref()?;
+        self.hook.impacts.iter().find(|r| r.key == p.key)
     }
 
     /// Settles the parked collision with `resolution` and records the event.
     pub fn resolve_pending(&mut self, resolution: Resolution) -> Result<(), RunError> {
-        let Some(p) = self.pending.take() else {
+        let Some(p) = self.hook.pending.take() else {
             return Err(RunError::Numerical(
                 "no collision is waiting for an SPH outcome".into(),
             ));
         };
         let request = self
+            .hook
             .impacts
             .iter()
             .find(|r| r.key == p.key)

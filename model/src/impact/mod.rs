@@ -6,7 +6,7 @@ mod handoff;
 pub mod outcome;
 pub mod policy;
 
-pub use handoff::MIN_ENVELOPE_PARTICLES;
+pub use handoff::{SphHandOff, MIN_ENVELOPE_PARTICLES};
 
 pub use outcome::{RemnantOutcome, SphOutcome};
 pub use policy::{SphMode, SphPolicy};
@@ -80,20 +80,4 @@ pub enum Resolution {
     Sph(Box<SphOutcome>),
     /// The scaling laws decide, for the reason given (child failed, job limit, ...).
     Fallback(String),
-}
-
-/// What happened to a collision with SPH on: the part of its record the policy writes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SphNote {
-    /// The request's key, when one was made.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub key: Option<u64>,
-    /// `resolved` (SPH outcome applied), `recorded` (scaling laws applied, SPH queued for
-    /// comparison), `fallback` (SPH wanted, scaling laws applied) or `not_qualified`.
-    pub decision: String,
-    /// Why, in words (criteria, failures, limits).
-    pub reason: String,
-    /// Simulated SPH time after contact that the N-body time skips, h (resolved only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub time_offset_h: Option<f64>,
 }

@@ -1,24 +1,30 @@
 //! N-body engine: heliocentric equations of motion with the indirect term (thesis eq. 4.2),
 //! disc forces (4.7–4.10), four integrators (IAS15, WHFast, a TRACE-class hybrid and
-//! Bulirsch–Stoer), events located inside steps, and orbital elements.
+//! Bulirsch–Stoer), events located inside steps, orbital elements, and the resumable run that
+//! settles events (collision model, or a contact hook such as the SPH hand-off).
 //!
 //! Units everywhere: AU, M_sun and the Gaussian year (365.2568983 d) with G = 4π² exactly;
 //! velocities in AU/yr.
 
 pub mod body;
 pub mod bs;
+pub mod contact;
 pub mod elements;
+pub mod event_log;
 pub mod events;
 pub mod forces;
 pub mod hybrid;
 pub mod ias15;
 pub mod kepler;
 mod radau;
+pub mod run;
 pub mod simulation;
 pub mod splitting;
 pub mod vec3;
 pub mod whfast;
 
 pub use body::{Body, Damping, Star};
+pub use event_log::{EventRecord, SphNote};
 pub use events::{Event, EventKind};
+pub use run::{ContactHook, Envelope, ModelOnly, NbodyRun, Pending};
 pub use simulation::{Integrator, Simulation, Stop};

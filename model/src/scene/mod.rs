@@ -69,7 +69,7 @@ pub enum Scene {
 // One run per process or job, long-lived: the size difference between variants costs nothing.
 #[allow(clippy::large_enum_variant)]
 pub enum SceneRun {
-    Nbody(nbody::NbodyRun),
+    Nbody(crate::nbody::NbodyRun),
     Disc(disc::DiscRun),
     Planet(planet::PlanetRun),
     Formation(formation::FormationRun),

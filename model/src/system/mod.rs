@@ -22,16 +22,15 @@ pub mod tracks;
 
 use crate::collision::CollisionModel;
 use crate::disc::{Disc, DiscParams, Forcing, Taken};
-use crate::impact::{ImpactRequest, Resolution, SphNote, SphPolicy};
+use crate::impact::{ImpactRequest, Resolution, SphHandOff, SphPolicy};
 use crate::migration;
 use crate::nbody::elements::{self, Elements};
 use crate::nbody::kepler;
 use crate::nbody::simulation::Simulation;
-use crate::nbody::{Body, Damping, EventKind, Integrator, Star};
+use crate::nbody::{Body, Damping, Envelope, EventKind, Integrator, NbodyRun, SphNote, Star};
 use crate::planet::growth::{Params as GrowthParams, Planet, M_EARTH_G};
 use crate::planet::track::Phase;
 use crate::run::{Progress, RunError};
-use crate::scene::nbody::{Envelope, NbodyRun};
 use crate::units::{AU_CM, G_AU_MSUN_YR, M_SUN_G};
 use budget::Budget;
 use serde::{Deserialize, Serialize};
@@ -276,7 +275,7 @@ pub struct SystemRun {
     disc_lifetime: Option<f64>,
     /// Live planets, in the N-body's body order by name.
     planets: Vec<(String, Planet)>,
-    nbody: NbodyRun,
+    nbody: NbodyRun<SphHandOff>,
     /// Collision events of `nbody` already handled.
     events_seen: usize,
     records: Vec<PlanetRecord>,
@@ -390,9 +389,11 @@ impl SystemRun {
                 collision_model: config.nbody.collision_model,
                 envelopes: Default::default(),
                 collide_seconds: 0.0,
-                sph: config.nbody.sph.clone(),
-                pending: None,
-                impacts: Vec::new(),
+                hook: SphHandOff {
+                    sph: config.nbody.sph.clone(),
+                    pending: None,
+                    impacts: Vec::new(),
+                },
             },
             config,
             t: 0.0,
@@ -513,7 +514,7 @@ impl SystemRun {
         let parts = self.timing.total();
         let mut budget = max_steps.max(1);
         // A collision parked for SPH stops all work until it is resolved.
-        while self.stop.is_none() && budget > 0 && self.nbody.pending.is_none() {
+        while self.stop.is_none() && budget > 0 && self.nbody.hook.pending.is_none() {
             match self.state {
                 StepState::Idle => {
                     let (t_end, reason) = self.end();
@@ -697,7 +698,7 @@ impl SystemRun {
             self.handle_events();
             self.timing.collisions += collide + start.elapsed().as_secs_f64();
             let used = (self.nbody.sim.steps - before).max(1);
-            if !p.done || self.nbody.pending.is_some() {
+            if !p.done || self.nbody.hook.pending.is_some() {
                 return Ok(used);
             }
             used
@@ -893,7 +894,7 @@ impl SystemRun {
 
     /// Every SPH request made so far (record and resolve).
     pub fn impact_requests(&self) -> &[ImpactRequest] {
-        &self.nbody.impacts
+        &self.nbody.hook.impacts
     }
 
     /// Settles the parked collision and maps it onto the planets; the run then goes on.
