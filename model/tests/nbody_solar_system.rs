@@ -1,7 +1,7 @@
 //! Outer Solar System over 1000 Jupiter periods: maximum |ΔE/E| sampled 1000 times.
 mod common;
 
-use model::scene::nbody::IntegratorName;
+use model::nbody::IntegratorName;
 
 const P_JUPITER: f64 = 11.862615;
 

@@ -3,8 +3,11 @@
 //! own N-body method, kept as the baseline of every comparison.
 //! Time in yr; positions AU; velocities AU/yr.
 
-use super::forces::Acceleration;
+use super::events::Targets;
+use super::forces::{Acceleration, Forces};
 use super::ias15::add_compensated;
+use super::integrator::{Integrate, Step};
+use super::landing::{hermite_event, land_on, Start};
 use super::vec3::{self, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -28,6 +31,8 @@ pub struct Bs {
     csx: Vec<f64>,
     #[serde(default)]
     csv: Vec<f64>,
+    #[serde(skip)]
+    start: Start,
 }
 
 type State = (Vec<Vec3>, Vec<Vec3>);
@@ -40,13 +45,8 @@ impl Bs {
             dt,
             csx: Vec::new(),
             csv: Vec::new(),
+            start: Start::default(),
         }
-    }
-
-    /// Forget the compensated-summation residuals, after bodies were added or removed.
-    pub fn reset(&mut self) {
-        self.csx.clear();
-        self.csv.clear();
     }
 
     /// One modified-midpoint sweep over `h` with `n` substeps, in increment form: it returns
@@ -126,29 +126,29 @@ impl Bs {
         err
     }
 
-    /// One step: adaptive (`exact` false, at most `dt_max`) or landing exactly on `dt_max`
-    /// (yr), with `x`, `v` updated in place. Returns the step taken, in yr.
-    pub fn step(
+    /// One adaptive step of at most `dt_max` (yr), with `x`, `v` updated in place. Returns
+    /// the step taken, in yr.
+    pub fn adaptive_step(
         &mut self,
         f: &impl Acceleration,
         x: &mut [Vec3],
         v: &mut [Vec3],
         dt_max: f64,
-        exact: bool,
     ) -> f64 {
-        if exact {
-            // Land on dt_max with as many adaptive steps as its accuracy needs.
-            let keep = self.dt;
-            let mut done = 0.0;
-            while done < dt_max {
-                let left = dt_max - done;
-                let h = self.adaptive(f, x, v, left);
-                done = if h == left { dt_max } else { done + h };
-            }
-            self.dt = keep;
-            return dt_max;
-        }
         self.adaptive(f, x, v, dt_max)
+    }
+
+    /// Lands exactly on `dt` (yr) with as many adaptive steps as its accuracy needs, keeping
+    /// the next trial step.
+    pub fn step_exact(&mut self, f: &impl Acceleration, x: &mut [Vec3], v: &mut [Vec3], dt: f64) {
+        let keep = self.dt;
+        let mut done = 0.0;
+        while done < dt {
+            let left = dt - done;
+            let h = self.adaptive(f, x, v, left);
+            done = if h == left { dt } else { done + h };
+        }
+        self.dt = keep;
     }
 
     fn adaptive(
@@ -212,5 +212,47 @@ impl Bs {
             };
             h *= fac.clamp(0.05, 0.5);
         }
+    }
+}
+
+impl Integrate for Bs {
+    fn step(
+        &mut self,
+        forces: &Forces,
+        targets: &Targets<'_>,
+        x: &mut [Vec3],
+        v: &mut [Vec3],
+        dt_max: f64,
+    ) -> Step {
+        let mut start = std::mem::take(&mut self.start);
+        start.record(x, v);
+        let dt = self.adaptive_step(forces, x, v, dt_max);
+        let found = hermite_event(&start.x0, &start.v0, x, v, dt, targets);
+        let (dt, event) = land_on(
+            found,
+            dt,
+            targets,
+            &start.x0,
+            &start.v0,
+            x,
+            v,
+            |x, v, tau| self.step_exact(forces, x, v, tau),
+        );
+        self.start = start;
+        Step { dt, event }
+    }
+
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
+    /// Forgets the compensated-summation residuals.
+    fn reset(&mut self, _n: usize) {
+        self.csx.clear();
+        self.csv.clear();
     }
 }

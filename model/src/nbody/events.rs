@@ -105,6 +105,9 @@ pub struct Targets<'a> {
     pub broad_phase: bool,
     /// Pairs the broad phase spared a narrow-phase search so far (a count, not state).
     pub skipped: Cell<u64>,
+    /// With the broad phase off: contacts an exhaustive search found that the integrator's
+    /// own search did not, so far (a count, not state; the hybrid only, expected 0).
+    pub missed: Cell<u64>,
 }
 
 impl Targets<'_> {

@@ -12,6 +12,8 @@
 use super::events::{self, EventKind, StepSpan, Targets};
 use super::forces::{hill_radius, Acceleration, Forces, GravityOnly};
 use super::ias15::Ias15;
+use super::integrator::{Integrate, Step};
+use super::landing::{hermite_event, Start};
 use super::splitting::{self, KickCache};
 use super::vec3::{self, Vec3};
 use serde::{Deserialize, Serialize};
@@ -47,6 +49,8 @@ pub struct Hybrid {
     pub pericentre_steps: u64,
     #[serde(skip)]
     cache: KickCache,
+    #[serde(skip)]
+    start: Start,
 }
 
 /// Kepler motion about the star plus the flagged pair forces, for an encounter group in
@@ -91,12 +95,6 @@ fn linear_closest(d: Vec3, w: Vec3, h: f64) -> f64 {
     vec3::norm(vec3::axpy(d, t, w))
 }
 
-/// Outcome of one hybrid step: the time advanced (yr) and an event that ended it early.
-pub struct HybridStep {
-    pub dt: f64,
-    pub event: Option<(EventKind, Vec<usize>)>,
-}
-
 impl Hybrid {
     /// A hybrid integrator with step `dt` (yr) and IAS15 accuracy `epsilon`.
     pub fn new(dt: f64, epsilon: f64) -> Self {
@@ -109,6 +107,7 @@ impl Hybrid {
             encounter_steps: 0,
             pericentre_steps: 0,
             cache: KickCache::default(),
+            start: Start::default(),
         }
     }
 
@@ -158,14 +157,14 @@ impl Hybrid {
     }
 
     /// One step of `h` yr on heliocentric `x` (AU), `v` (AU/yr), stopping early at an event.
-    pub fn step(
+    pub fn step_by(
         &mut self,
         f: &Forces,
         tg: &Targets<'_>,
         x: &mut [Vec3],
         v: &mut [Vec3],
         h: f64,
-    ) -> HybridStep {
+    ) -> Step {
         if self.close_to_star(f, tg, x, v, h) {
             self.pericentre_steps += 1;
             return self.ias15_whole(f, tg, x, v, h);
@@ -207,7 +206,7 @@ impl Hybrid {
         if event.is_none() {
             event = ejection(tg, x, v);
         }
-        HybridStep { dt: taken, event }
+        Step { dt: taken, event }
     }
 
     /// IAS15 over the encounter group for `h`; returns the time reached (h, or the time of
@@ -250,6 +249,7 @@ impl Hybrid {
             pairs: Some(&lpairs),
             broad_phase: tg.broad_phase,
             skipped: Cell::new(0),
+            missed: Cell::new(0),
         };
         let (reached, event) =
             ias15_until(&forces, &sub_targets, &mut xs, &mut us, h, self.epsilon);
@@ -270,14 +270,14 @@ impl Hybrid {
         x: &mut [Vec3],
         v: &mut [Vec3],
         h: f64,
-    ) -> HybridStep {
+    ) -> Step {
         f.disc_kick(x, v, 0.5 * h);
         let (reached, mut event) = ias15_until(&GravityOnly(f), tg, x, v, h, self.epsilon);
         f.disc_kick(x, v, 0.5 * reached);
         if event.is_none() {
             event = ejection(tg, x, v);
         }
-        HybridStep { dt: reached, event }
+        Step { dt: reached, event }
     }
 }
 
@@ -296,7 +296,7 @@ fn ias15_until(
         let x0 = x.to_vec();
         let v0 = v.to_vec();
         let left = h - t;
-        let dt = ias.step(f, x, v, left);
+        let dt = ias.adaptive_step(f, x, v, left);
         let span = StepSpan {
             x0: &x0,
             v0: &v0,
@@ -322,4 +322,51 @@ fn ejection(tg: &Targets<'_>, x: &[Vec3], v: &[Vec3]) -> Option<(EventKind, Vec<
     (0..x.len())
         .find(|&i| tg.escaping(i, x[i], v[i]))
         .map(|i| (EventKind::Ejection, vec![i]))
+}
+
+impl Integrate for Hybrid {
+    fn step(
+        &mut self,
+        forces: &Forces,
+        targets: &Targets<'_>,
+        x: &mut [Vec3],
+        v: &mut [Vec3],
+        dt_max: f64,
+    ) -> Step {
+        // With the broad phase off, an exhaustive contact search checks the encounter list.
+        let check = !targets.broad_phase && x.len() > 1;
+        if check {
+            self.start.record(x, v);
+        }
+        let out = self.step_by(forces, targets, x, v, self.dt.min(dt_max));
+        if check {
+            let pairs_only = Targets {
+                star_radius: 0.0,
+                r_eject: f64::INFINITY,
+                skipped: Cell::new(0),
+                missed: Cell::new(0),
+                ..*targets
+            };
+            let (x0, v0) = (&self.start.x0, &self.start.v0);
+            let found = hermite_event(x0, v0, x, v, out.dt, &pairs_only);
+            if let Some((_, EventKind::Collision, pair)) = found {
+                if out.event.as_ref().is_none_or(|(_, b)| *b != pair) {
+                    targets.missed.set(targets.missed.get() + 1);
+                }
+            }
+        }
+        out
+    }
+
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
+    /// Nothing to forget: encounters are decided afresh every step, and the kick cache
+    /// checks the positions it was made for.
+    fn reset(&mut self, _n: usize) {}
 }

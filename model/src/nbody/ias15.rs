@@ -6,7 +6,10 @@
 //! Positions in AU, velocities in AU/yr, time in yr; it integrates whatever accelerations
 //! the [`Acceleration`] gives, including the velocity-dependent disc forces.
 
-use super::forces::Acceleration;
+use super::events::{self, StepSpan, Targets};
+use super::forces::{Acceleration, Forces};
+use super::integrator::{Integrate, Step};
+use super::landing::{land_on, Start};
 use super::radau::{tables, NODES};
 use super::vec3::Vec3;
 use serde::{Deserialize, Serialize};
@@ -43,6 +46,8 @@ pub struct Ias15 {
     last: Dense,
     #[serde(skip)]
     work: Work,
+    #[serde(skip)]
+    start: Start,
 }
 
 /// Scratch arrays of one step, kept to avoid allocating per step.
@@ -127,12 +132,8 @@ impl Ias15 {
             csv: vec![0.0; 3 * n],
             last: Dense::default(),
             work: Work::default(),
+            start: Start::default(),
         }
-    }
-
-    /// Forget the predictor history, e.g. after bodies were added or removed.
-    pub fn reset(&mut self, n: usize) {
-        *self = Ias15::new(n, self.epsilon, self.dt);
     }
 
     /// Dense output of the last completed step.
@@ -142,7 +143,7 @@ impl Ias15 {
 
     /// Take one adaptive step of at most `dt_max` (yr), updating `x` (AU) and `v` (AU/yr)
     /// in place. Returns the step taken, in yr.
-    pub fn step(
+    pub fn adaptive_step(
         &mut self,
         forces: &impl Acceleration,
         x: &mut [Vec3],
@@ -391,5 +392,54 @@ impl Ias15 {
                 self.b[qi][k] = next[k] + self.br[qi][k];
             }
         }
+    }
+}
+
+impl Integrate for Ias15 {
+    fn step(
+        &mut self,
+        forces: &Forces,
+        targets: &Targets<'_>,
+        x: &mut [Vec3],
+        v: &mut [Vec3],
+        dt_max: f64,
+    ) -> Step {
+        let mut start = std::mem::take(&mut self.start);
+        start.record(x, v);
+        let dt = self.adaptive_step(forces, x, v, dt_max);
+        let span = StepSpan {
+            x0: &start.x0,
+            v0: &start.v0,
+            x1: x,
+            v1: v,
+            dt,
+            path: self.dense(),
+        };
+        let found = events::find_first(&span, targets);
+        let (dt, event) = land_on(
+            found,
+            dt,
+            targets,
+            &start.x0,
+            &start.v0,
+            x,
+            v,
+            |x, v, tau| self.step_exact(forces, x, v, tau),
+        );
+        self.start = start;
+        Step { dt, event }
+    }
+
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
+    /// Forgets the predictor history.
+    fn reset(&mut self, n: usize) {
+        *self = Ias15::new(n, self.epsilon, self.dt);
     }
 }

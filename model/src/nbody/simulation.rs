@@ -5,30 +5,15 @@
 //! Units: AU, M_sun, Gaussian year (G = 4π²); velocities AU/yr.
 
 use super::body::{Body, Star};
-use super::bs::Bs;
-use super::events::{self, Event, EventKind, Hermite, StepSpan, Targets};
+use super::events::{Event, Targets};
 use super::forces::{energy_of, Forces};
-use super::hybrid::Hybrid;
-use super::ias15::Ias15;
+use super::integrator::{Integrate, Integrator, Step};
 use super::vec3::{self, Vec3};
-use super::whfast::WhFast;
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
 
 /// Default ejection distance in AU.
 pub const DEFAULT_R_EJECT: f64 = 1000.0;
-
-/// One of the four integrators, with its state.
-// One per simulation: the size difference between variants costs nothing.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(tag = "name", rename_all = "lowercase")]
-pub enum Integrator {
-    Ias15(Ias15),
-    Whfast(WhFast),
-    Hybrid(Hybrid),
-    Bs(Bs),
-}
 
 /// Why [`Simulation::advance`] returned.
 #[derive(Debug, Clone, PartialEq)]
@@ -135,11 +120,10 @@ impl Simulation {
             pairs: None,
             broad_phase: self.broad_phase,
             skipped: Cell::new(0),
+            missed: Cell::new(0),
         };
         let mut x: Vec<Vec3> = self.bodies.iter().map(|b| b.x).collect();
         let mut v: Vec<Vec3> = self.bodies.iter().map(|b| b.v).collect();
-        let mut x0 = x.clone();
-        let mut v0 = v.clone();
         let mut taken = 0;
         let mut stop = Stop::End;
         while self.t < t_end {
@@ -152,82 +136,9 @@ impl Simulation {
                 break;
             }
             let left = t_end - self.t;
-            x0.copy_from_slice(&x);
-            v0.copy_from_slice(&v);
-            let (dt, event) = match &mut self.integrator {
-                Integrator::Ias15(ias) => {
-                    let dt = ias.step(&forces, &mut x, &mut v, left);
-                    let span = StepSpan {
-                        x0: &x0,
-                        v0: &v0,
-                        x1: &x,
-                        v1: &v,
-                        dt,
-                        path: ias.dense(),
-                    };
-                    let found = events::find_first(&span, &targets);
-                    land_on(
-                        found,
-                        dt,
-                        &targets,
-                        &x0,
-                        &v0,
-                        &mut x,
-                        &mut v,
-                        |x, v, tau| ias.step_exact(&forces, x, v, tau),
-                    )
-                }
-                Integrator::Whfast(wh) => {
-                    let dt = wh.dt.min(left);
-                    wh.step(&forces, &mut x, &mut v, dt);
-                    let found = hermite_event(&x0, &v0, &x, &v, dt, &targets);
-                    land_on(
-                        found,
-                        dt,
-                        &targets,
-                        &x0,
-                        &v0,
-                        &mut x,
-                        &mut v,
-                        |x, v, tau| wh.step(&forces, x, v, tau),
-                    )
-                }
-                Integrator::Bs(bs) => {
-                    let dt = bs.step(&forces, &mut x, &mut v, left, false);
-                    let found = hermite_event(&x0, &v0, &x, &v, dt, &targets);
-                    land_on(
-                        found,
-                        dt,
-                        &targets,
-                        &x0,
-                        &v0,
-                        &mut x,
-                        &mut v,
-                        |x, v, tau| {
-                            bs.step(&forces, x, v, tau, true);
-                        },
-                    )
-                }
-                Integrator::Hybrid(hy) => {
-                    let h = hy.dt.min(left);
-                    let out = hy.step(&forces, &targets, &mut x, &mut v, h);
-                    if !self.broad_phase && x.len() > 1 {
-                        let pairs_only = Targets {
-                            star_radius: 0.0,
-                            r_eject: f64::INFINITY,
-                            skipped: Cell::new(0),
-                            ..targets
-                        };
-                        let found = hermite_event(&x0, &v0, &x, &v, out.dt, &pairs_only);
-                        if let Some((_, EventKind::Collision, pair)) = found {
-                            if out.event.as_ref().is_none_or(|(_, b)| *b != pair) {
-                                self.contacts_missed += 1;
-                            }
-                        }
-                    }
-                    (out.dt, out.event)
-                }
-            };
+            let Step { dt, event } = self
+                .integrator
+                .step(&forces, &targets, &mut x, &mut v, left);
             self.t = if dt == left && event.is_none() {
                 t_end
             } else {
@@ -236,6 +147,7 @@ impl Simulation {
             taken += 1;
             self.steps += 1;
             if self.energy_sample_interval > 0.0 && self.t >= self.next_energy_sample {
+                self.integrator.synchronise(&forces, &mut x, &mut v);
                 let e = energy_of(self.star.mass, &masses, &x, &v);
                 let err =
                     ((e + self.energy_offset - self.energy_initial) / self.energy_initial).abs();
@@ -253,11 +165,13 @@ impl Simulation {
                 break;
             }
         }
+        self.integrator.synchronise(&forces, &mut x, &mut v);
         for (b, (xi, vi)) in self.bodies.iter_mut().zip(x.iter().zip(&v)) {
             b.x = *xi;
             b.v = *vi;
         }
         self.narrow_phase_skipped += targets.skipped.get();
+        self.contacts_missed += targets.missed.get();
         stop
     }
 
@@ -323,85 +237,8 @@ impl Simulation {
     }
 
     fn bodies_changed(&mut self) {
-        match &mut self.integrator {
-            Integrator::Ias15(ias) => ias.reset(self.bodies.len()),
-            Integrator::Bs(bs) => bs.reset(),
-            Integrator::Whfast(_) | Integrator::Hybrid(_) => {}
-        }
+        self.integrator.reset(self.bodies.len());
     }
-}
-
-/// The step actually taken: the full step `dt` (yr) when nothing happened in it, or a redo
-/// from (x0, v0) that lands on the event found at fraction h of the step.
-#[allow(clippy::too_many_arguments)]
-fn land_on(
-    found: Option<(f64, EventKind, Vec<usize>)>,
-    dt: f64,
-    tg: &Targets<'_>,
-    x0: &[Vec3],
-    v0: &[Vec3],
-    x: &mut [Vec3],
-    v: &mut [Vec3],
-    step: impl FnMut(&mut [Vec3], &mut [Vec3], f64),
-) -> (f64, Option<(EventKind, Vec<usize>)>) {
-    match found {
-        Some((h, kind, bodies)) => {
-            let tau = land(tg, kind, &bodies, h * dt, x0, v0, x, v, step);
-            (tau, Some((kind, bodies)))
-        }
-        None => (dt, None),
-    }
-}
-
-/// Redo the step from (x0, v0) to land on an event located at `tau` (yr) on the dense
-/// output, then polish the landing time with Newton steps on the event function of the
-/// integrated flow itself (|d| − R for a contact), so the event time is as accurate as
-/// the integrator, not as the interpolant. Returns the landing time.
-#[allow(clippy::too_many_arguments)]
-fn land(
-    tg: &Targets<'_>,
-    kind: EventKind,
-    bodies: &[usize],
-    mut tau: f64,
-    x0: &[Vec3],
-    v0: &[Vec3],
-    x: &mut [Vec3],
-    v: &mut [Vec3],
-    mut step: impl FnMut(&mut [Vec3], &mut [Vec3], f64),
-) -> f64 {
-    let event_fn = |x: &[Vec3], v: &[Vec3]| -> Option<(f64, f64)> {
-        let (d, w, reach) = match kind {
-            EventKind::Collision => {
-                let (i, j) = (bodies[0], bodies[1]);
-                (
-                    vec3::sub(x[i], x[j]),
-                    vec3::sub(v[i], v[j]),
-                    tg.radii[i] + tg.radii[j],
-                )
-            }
-            EventKind::Star => (x[bodies[0]], v[bodies[0]], tg.star_radius),
-            EventKind::Ejection => return None,
-        };
-        let r = vec3::norm(d);
-        Some((r - reach, vec3::dot(d, w) / r))
-    };
-    for iteration in 0..4 {
-        x.copy_from_slice(x0);
-        v.copy_from_slice(v0);
-        step(x, v, tau);
-        let Some((f, fdot)) = event_fn(x, v) else {
-            break;
-        };
-        if iteration == 3 || fdot >= 0.0 || f.abs() <= 1e-15 * (vec3::norm(x[bodies[0]]) + 1.0) {
-            break;
-        }
-        let next = tau - f / fdot;
-        if next.is_nan() || next <= 0.0 || next == tau {
-            break;
-        }
-        tau = next;
-    }
-    tau
 }
 
 fn relative_energy_error(e: f64, e0: f64) -> f64 {
@@ -410,26 +247,4 @@ fn relative_energy_error(e: f64, e0: f64) -> f64 {
     } else {
         ((e - e0) / e0).abs()
     }
-}
-
-fn hermite_event(
-    x0: &[Vec3],
-    v0: &[Vec3],
-    x1: &[Vec3],
-    v1: &[Vec3],
-    dt: f64,
-    tg: &Targets<'_>,
-) -> Option<(f64, EventKind, Vec<usize>)> {
-    let path = Hermite { x0, v0, x1, v1, dt };
-    events::find_first(
-        &StepSpan {
-            x0,
-            v0,
-            x1,
-            v1,
-            dt,
-            path: &path,
-        },
-        tg,
-    )
 }

@@ -3,18 +3,23 @@
 //! D(h/2) · [K(h/2) J(h/2) Kepler(h) J(h/2) K(h/2)] · D(h/2), second order and symmetric.
 //! Time in yr; positions AU; velocities AU/yr.
 
+use super::events::Targets;
 use super::forces::Forces;
+use super::integrator::{Integrate, Step};
+use super::landing::{hermite_event, land_on, Start};
 use super::splitting::{self, KickCache};
 use super::vec3::Vec3;
 use serde::{Deserialize, Serialize};
 
-/// Integrator state: the fixed step. The kick cache only saves work.
+/// Integrator state: the fixed step. The kick cache and the step start only save work.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct WhFast {
     /// Step in yr.
     pub dt: f64,
     #[serde(skip)]
     cache: KickCache,
+    #[serde(skip)]
+    start: Start,
 }
 
 impl WhFast {
@@ -23,11 +28,12 @@ impl WhFast {
         WhFast {
             dt,
             cache: KickCache::default(),
+            start: Start::default(),
         }
     }
 
-    /// One step of `h` yr on heliocentric positions `x` and velocities `v`, in place.
-    pub fn step(&mut self, f: &Forces, x: &mut [Vec3], v: &mut [Vec3], h: f64) {
+    /// One step of exactly `h` yr on heliocentric positions `x` and velocities `v`, in place.
+    pub fn step_exact(&mut self, f: &Forces, x: &mut [Vec3], v: &mut [Vec3], h: f64) {
         f.disc_kick(x, v, 0.5 * h);
         let mut u = Vec::with_capacity(x.len());
         splitting::to_barycentric(f, v, &mut u);
@@ -39,4 +45,44 @@ impl WhFast {
         splitting::to_heliocentric(f, &u, v);
         f.disc_kick(x, v, 0.5 * h);
     }
+}
+
+impl Integrate for WhFast {
+    fn step(
+        &mut self,
+        forces: &Forces,
+        targets: &Targets<'_>,
+        x: &mut [Vec3],
+        v: &mut [Vec3],
+        dt_max: f64,
+    ) -> Step {
+        let mut start = std::mem::take(&mut self.start);
+        start.record(x, v);
+        let dt = self.dt.min(dt_max);
+        self.step_exact(forces, x, v, dt);
+        let found = hermite_event(&start.x0, &start.v0, x, v, dt, targets);
+        let (dt, event) = land_on(
+            found,
+            dt,
+            targets,
+            &start.x0,
+            &start.v0,
+            x,
+            v,
+            |x, v, tau| self.step_exact(forces, x, v, tau),
+        );
+        self.start = start;
+        Step { dt, event }
+    }
+
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
+    /// Nothing to forget: the kick cache checks the positions it was made for.
+    fn reset(&mut self, _n: usize) {}
 }

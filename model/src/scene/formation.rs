@@ -48,16 +48,15 @@ use super::{check, from_table, SceneError};
 use crate::collision::CollisionModel;
 use crate::impact::{ImpactRequest, Resolution, SphMode, SphPolicy};
 use crate::migration;
-use crate::nbody::bs::{self, Bs};
-use crate::nbody::hybrid::Hybrid;
-use crate::nbody::ias15::{self, Ias15};
-use crate::nbody::Integrator;
+use crate::nbody::integrator::Setup;
+use crate::nbody::IntegratorName;
 use crate::planet::growth::Params as GrowthParams;
 use crate::run::{Progress, RunError};
 use crate::system::steps::StepControl;
 use crate::system::{Config, Embryo, NbodyConfig, Physics, SystemRun, DEFAULT_CONTINUATION};
 use crate::units::G_AU_MSUN_YR;
-use serde::{Deserialize, Serialize};
+use serde::de::{Error as _, IntoDeserializer};
+use serde::{Deserialize, Deserializer, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -66,19 +65,26 @@ struct SolidsToml {
     planetesimal_density: Option<f64>,
 }
 
-/// Integrators a formation run may use (WHFast has no close-encounter handling).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FormationIntegrator {
-    Hybrid,
-    Ias15,
-    Bs,
+/// The integrators a formation run may use (WHFast has no close-encounter handling).
+const INTEGRATORS: &[&str] = &["hybrid", "ias15", "bs"];
+
+/// `nbody.integrator`: one of [`INTEGRATORS`], anything else refused with serde's
+/// unknown-variant message (the value, where it stands, and the allowed names).
+fn formation_integrator<'de, D: Deserializer<'de>>(
+    d: D,
+) -> Result<Option<IntegratorName>, D::Error> {
+    let name = String::deserialize(d)?;
+    if !INTEGRATORS.contains(&name.as_str()) {
+        return Err(D::Error::unknown_variant(&name, INTEGRATORS));
+    }
+    IntegratorName::deserialize(IntoDeserializer::<D::Error>::into_deserializer(name)).map(Some)
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct NbodyToml {
-    integrator: Option<FormationIntegrator>,
+    #[serde(default, deserialize_with = "formation_integrator")]
+    integrator: Option<IntegratorName>,
     collision_model: Option<CollisionModel>,
     dt: Option<f64>,
     epsilon: Option<f64>,
@@ -285,11 +291,13 @@ impl FormationScene {
             star_radius >= 0.0 && star_radius < disc.r_in,
             "[0, disc.r_in) AU",
         )?;
-        let integrator = match n.integrator.expect("canonical") {
-            FormationIntegrator::Hybrid => Integrator::Hybrid(Hybrid::new(dt, eps)),
-            FormationIntegrator::Ias15 => Integrator::Ias15(Ias15::new(embryos.len(), eps, dt)),
-            FormationIntegrator::Bs => Integrator::Bs(Bs::new(eps, dt)),
-        };
+        let integrator = n.integrator.expect("canonical").build(&Setup {
+            bodies: embryos.len(),
+            epsilon: Some(eps),
+            dt,
+            dt_first: dt,
+            hill_factor: None,
+        });
         Ok(Config {
             t_end: r.t_end,
             continuation,
@@ -385,13 +393,10 @@ fn canonical(mut r: SceneToml) -> Result<SceneToml, SceneError> {
         r_eject: None,
         star_radius: None,
     });
-    let integrator = *n.integrator.get_or_insert(FormationIntegrator::Hybrid);
+    let integrator = *n.integrator.get_or_insert(IntegratorName::Hybrid);
     n.collision_model.get_or_insert(CollisionModel::Ls2012);
     n.dt.get_or_insert(period / 30.0);
-    n.epsilon.get_or_insert(match integrator {
-        FormationIntegrator::Bs => bs::DEFAULT_EPSILON,
-        FormationIntegrator::Hybrid | FormationIntegrator::Ias15 => ias15::DEFAULT_EPSILON,
-    });
+    n.epsilon.get_or_insert(integrator.default_epsilon());
     n.r_eject.get_or_insert(100.0);
     n.star_radius.get_or_insert(0.005);
     let d = StepControl::default();

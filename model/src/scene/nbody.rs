@@ -5,13 +5,10 @@
 
 use super::{from_table, SceneError};
 use crate::collision::CollisionModel;
-use crate::nbody::bs::{self, Bs};
 use crate::nbody::elements::{self, Elements};
-use crate::nbody::hybrid::Hybrid;
-use crate::nbody::ias15::{self, Ias15};
+use crate::nbody::integrator::Setup;
 use crate::nbody::simulation::{Simulation, DEFAULT_R_EJECT};
-use crate::nbody::whfast::WhFast;
-use crate::nbody::{vec3, Body, Damping, Envelope, Integrator, ModelOnly, NbodyRun, Star};
+use crate::nbody::{vec3, Body, Damping, Envelope, IntegratorName, ModelOnly, NbodyRun, Star};
 use crate::units::G_AU_MSUN_YR;
 use serde::{Deserialize, Serialize};
 
@@ -21,16 +18,6 @@ pub const DEFAULT_STAR_RADIUS: f64 = 0.005;
 pub const DEFAULT_ENERGY_SAMPLES: u64 = 1000;
 /// Default WHFast/hybrid step as a fraction of the shortest initial orbital period.
 pub const DEFAULT_STEPS_PER_ORBIT: f64 = 30.0;
-
-/// Which integrator a scene uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum IntegratorName {
-    Ias15,
-    Whfast,
-    Hybrid,
-    Bs,
-}
 
 /// The `[nbody]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -444,25 +431,13 @@ impl NbodyScene {
         let s = &self.nbody;
         let period = self.shortest_period(&bodies).unwrap_or(self.t_end);
         let dt = s.dt.unwrap_or(period / DEFAULT_STEPS_PER_ORBIT);
-        let integrator = match s.integrator {
-            IntegratorName::Ias15 => Integrator::Ias15(Ias15::new(
-                bodies.len(),
-                s.epsilon.unwrap_or(ias15::DEFAULT_EPSILON),
-                period / 100.0,
-            )),
-            IntegratorName::Whfast => Integrator::Whfast(WhFast::new(dt)),
-            IntegratorName::Hybrid => {
-                let mut h = Hybrid::new(dt, s.epsilon.unwrap_or(ias15::DEFAULT_EPSILON));
-                if let Some(f) = s.hill_factor {
-                    h.hill_factor = f;
-                }
-                Integrator::Hybrid(h)
-            }
-            IntegratorName::Bs => Integrator::Bs(Bs::new(
-                s.epsilon.unwrap_or(bs::DEFAULT_EPSILON),
-                period / 100.0,
-            )),
-        };
+        let integrator = s.integrator.build(&Setup {
+            bodies: bodies.len(),
+            epsilon: s.epsilon,
+            dt,
+            dt_first: period / 100.0,
+            hill_factor: s.hill_factor,
+        });
         let samples = s.energy_samples.unwrap_or(DEFAULT_ENERGY_SAMPLES);
         let sim = Simulation::new(
             self.star(),

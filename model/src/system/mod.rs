@@ -27,7 +27,9 @@ use crate::migration;
 use crate::nbody::elements::{self, Elements};
 use crate::nbody::kepler;
 use crate::nbody::simulation::Simulation;
-use crate::nbody::{Body, Damping, Envelope, EventKind, Integrator, NbodyRun, SphNote, Star};
+use crate::nbody::{
+    Body, Damping, Envelope, EventKind, Integrate, Integrator, NbodyRun, SphNote, Star,
+};
 use crate::planet::growth::{Params as GrowthParams, Planet, M_EARTH_G};
 use crate::planet::track::Phase;
 use crate::run::{Progress, RunError};
@@ -670,12 +672,7 @@ impl SystemRun {
             // One body, no disc force, an orbit that neither reaches the star nor the
             // ejection distance: the Kepler orbit is exact.
             self.skips.single_body += 1;
-            let h = match &self.nbody.sim.integrator {
-                Integrator::Hybrid(hy) => hy.dt,
-                Integrator::Ias15(ias) => ias.dt,
-                Integrator::Bs(bs) => bs.dt,
-                Integrator::Whfast(wh) => wh.dt,
-            };
+            let h = self.nbody.sim.integrator.dt();
             if h > 0.0 {
                 self.skips.single_body_steps_saved +=
                     libm::ceil((t_target - self.nbody.sim.t) / h) as u64;
