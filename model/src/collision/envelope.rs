@@ -3,9 +3,9 @@
 //! envelope when the impact energy does not exceed the envelope's binding energy.
 
 use super::{
-    add, geometry::ImpactQuantities, scale, Body, Diagnostics, EnvelopeOutcome, Outcome, Regime,
-    Remnant,
+    geometry::ImpactQuantities, Body, Diagnostics, EnvelopeOutcome, Outcome, Regime, Remnant,
 };
+use crate::nbody::vec3::{add, scale};
 
 /// One-shell estimate of eq. 4.5 when no binding energy is supplied: the envelope as a single
 /// shell of mass m_env on the core at the body's radius, |E| = G (m_core + m_env/2) m_env / R.
@@ -39,8 +39,8 @@ pub(crate) fn resolve(
     // Written as total − lost so that a kept envelope closes the budget exactly.
     let lost = env_small + (env_big - kept_env);
     let m_rem = m_tot - lost;
-    let x_cm = add(target.x, scale(mi / m_tot, iq.r));
-    let v_cm = add(target.v, scale(mi / m_tot, iq.v));
+    let x_cm = add(target.x, scale(iq.r, mi / m_tot));
+    let v_cm = add(target.v, scale(iq.v, mi / m_tot));
     let (rt, ri) = (target.radius, impactor.radius);
     let radius = libm::cbrt(m_rem * (rt * rt * rt + ri * ri * ri) / m_tot);
     let debris = (m_tot - m_rem).max(0.0);
@@ -56,7 +56,7 @@ pub(crate) fn resolve(
             envelope_mass: kept_env,
         }],
         debris_mass: debris,
-        debris_momentum: scale(debris, v_cm),
+        debris_momentum: scale(v_cm, debris),
         debris_x: x_cm,
         merged_bound_pair: false,
         envelope: Some(EnvelopeOutcome {

@@ -4,7 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{cross, dot, norm, scale, sub, Body, CollisionError};
+use super::{Body, CollisionError};
+use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
 
 /// Impact quantities at contact, consistent with the scaling laws (units of the call).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -199,14 +200,14 @@ pub fn setup_pair(
     let t = Body::new(
         mt,
         rt,
-        sub(x_cm, scale(mi / m, r)),
-        sub(v_cm, scale(mi / m, v)),
+        sub(x_cm, scale(r, mi / m)),
+        sub(v_cm, scale(v, mi / m)),
     );
     let i = Body::new(
         mi,
         ri,
-        super::add(x_cm, scale(mt / m, r)),
-        super::add(v_cm, scale(mt / m, v)),
+        add(x_cm, scale(r, mt / m)),
+        add(v_cm, scale(v, mt / m)),
     );
     (t, i)
 }

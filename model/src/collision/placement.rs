@@ -3,10 +3,8 @@
 //! and remnants plus debris keep the pair's centre-of-mass position and momentum.
 
 use super::scaling::{LrRadius, Plan};
-use super::{
-    add, cross, dot, geometry::ImpactQuantities, norm, scale, sub, Body, Diagnostics, Outcome,
-    Regime, Remnant,
-};
+use super::{geometry::ImpactQuantities, Body, Diagnostics, Outcome, Regime, Remnant};
+use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
 
 /// Relative state (slr − lr) at separation `r0` on the outgoing branch of the two-body orbit
 /// through `(r, v)` with gravitational parameter `mu` (units of the call). `None` when the
@@ -29,17 +27,17 @@ pub fn outgoing_state(r: [f64; 3], v: [f64; 3], mu: f64, r0: f64) -> Option<([f6
     let vr0 = vr0_sq.sqrt();
     let vmag = v2.sqrt();
     let u = if d > 0.0 {
-        scale(1.0 / d, r)
+        scale(r, 1.0 / d)
     } else if vmag > 0.0 {
-        scale(1.0 / vmag, v)
+        scale(v, 1.0 / vmag)
     } else {
         [1.0, 0.0, 0.0]
     };
     // Head-on (h = 0 to round-off): radial placement, speed from energy conservation.
     if h.is_nan() || h <= 1e-12 * d * vmag {
-        return Some((scale(r0, u), scale(vr0, u)));
+        return Some((scale(u, r0), scale(u, vr0)));
     }
-    let hh = scale(1.0 / h, hv);
+    let hh = scale(hv, 1.0 / h);
     let w = cross(hh, u);
     let p = h * h / mu;
     // (e cos f, e sin f) at detection and at r0; the rotation f0 − f_d follows from the
@@ -57,9 +55,9 @@ pub fn outgoing_state(r: [f64; 3], v: [f64; 3], mu: f64, r0: f64) -> Option<([f6
     } else {
         (1.0, 0.0) // circular orbit, r0 = d: no rotation
     };
-    let rhat = add(scale(c, u), scale(s, w));
+    let rhat = add(scale(u, c), scale(w, s));
     let that = cross(hh, rhat);
-    Some((scale(r0, rhat), add(scale(vr0, rhat), scale(h / r0, that))))
+    Some((scale(rhat, r0), add(scale(rhat, vr0), scale(that, h / r0))))
 }
 
 /// Radius of mass `m` at the density `rho_m3` expressed as r³/m (m³ kg⁻¹ or AU³ M_sun⁻¹).
@@ -80,8 +78,8 @@ pub(crate) fn build(
     let (mt, mi) = (target.mass, impactor.mass);
     let m_tot = mt + mi;
     // Centre of mass from the target plus a small offset: accurate for heliocentric states.
-    let x_cm = add(target.x, scale(mi / m_tot, iq.r));
-    let v_cm = add(target.v, scale(mi / m_tot, iq.v));
+    let x_cm = add(target.x, scale(iq.r, mi / m_tot));
+    let v_cm = add(target.v, scale(iq.v, mi / m_tot));
     // r³/m of the combined material (volumes add), of the target and of the impactor.
     let (rt, ri) = (target.radius, impactor.radius);
     let combined = (rt * rt * rt + ri * ri * ri) / m_tot;
@@ -121,15 +119,15 @@ pub(crate) fn build(
                 remnants.push(Remnant {
                     mass: m_lr,
                     radius: r_lr,
-                    x: sub(x_cm, scale(f_lr, rp)),
-                    v: sub(v_cm, scale(f_lr, vp)),
+                    x: sub(x_cm, scale(rp, f_lr)),
+                    v: sub(v_cm, scale(vp, f_lr)),
                     envelope_mass: 0.0,
                 });
                 remnants.push(Remnant {
                     mass: m_slr,
                     radius: r_slr,
-                    x: add(x_cm, scale(f_slr, rp)),
-                    v: add(v_cm, scale(f_slr, vp)),
+                    x: add(x_cm, scale(rp, f_slr)),
+                    v: add(v_cm, scale(vp, f_slr)),
                     envelope_mass: 0.0,
                 });
             }
@@ -172,7 +170,7 @@ pub(crate) fn build(
         diagnostics,
         remnants,
         debris_mass: debris,
-        debris_momentum: scale(debris, v_cm),
+        debris_momentum: scale(v_cm, debris),
         debris_x: x_cm,
         merged_bound_pair,
         envelope: None,

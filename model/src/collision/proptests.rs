@@ -2,6 +2,7 @@
 //! the N-body units with heliocentric offsets, for every model.
 
 use super::*;
+use crate::nbody::vec3::{add, dot, norm, scale, sub};
 use crate::units::{AU_M, G_AU_MSUN_YR, M_EARTH_MSUN, M_SUN_KG};
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -46,8 +47,8 @@ fn pair(
     let (s, c) = (libm::sin(phase), libm::cos(phase));
     let u = [c, s * 0.6, s * 0.8];
     let w = [-s, c * 0.6, c * 0.8];
-    let r = scale(d, u);
-    let v = add(scale(-vr_sq.sqrt(), u), scale(vt, w));
+    let r = scale(u, d);
+    let v = add(scale(u, -vr_sq.sqrt()), scale(w, vt));
     let x_cm = [libm::cos(3.0 * phase), libm::sin(3.0 * phase), 0.01];
     let v_cm = [-2.0 * PI * x_cm[1], 2.0 * PI * x_cm[0], 0.03];
     let (tb, ib) = setup_pair((mt, rt), (mi, ri), (r, v), x_cm, v_cm);
@@ -100,15 +101,15 @@ fn check(model: CollisionModel, t: &Body, i: &Body) -> Result<(), TestCaseError>
     prop_assert!(out.debris_mass >= 0.0);
 
     // Momentum and centre of mass, remnants plus debris, to 1e-12 relative.
-    let p_in = add(scale(t.mass, t.v), scale(i.mass, i.v));
-    let x_in = add(scale(t.mass, t.x), scale(i.mass, i.x));
+    let p_in = add(scale(t.v, t.mass), scale(i.v, i.mass));
+    let x_in = add(scale(t.x, t.mass), scale(i.x, i.mass));
     let p_scale = t.mass * norm(t.v) + i.mass * norm(i.v);
     let x_scale = t.mass * norm(t.x) + i.mass * norm(i.x);
     let mut p_out = out.debris_momentum;
-    let mut x_out = scale(out.debris_mass, out.debris_x);
+    let mut x_out = scale(out.debris_x, out.debris_mass);
     for r in &out.remnants {
-        p_out = add(p_out, scale(r.mass, r.v));
-        x_out = add(x_out, scale(r.mass, r.x));
+        p_out = add(p_out, scale(r.v, r.mass));
+        x_out = add(x_out, scale(r.x, r.mass));
     }
     for k in 0..3 {
         prop_assert!(

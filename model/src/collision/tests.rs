@@ -3,6 +3,7 @@
 
 use super::scaling::*;
 use super::*;
+use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
 use crate::units::{M_EARTH_KG, M_EARTH_MSUN};
 use std::f64::consts::PI;
 
@@ -105,21 +106,21 @@ fn bound_orbit_maximum_separation_eq_5_9() {
 /// Eqs. 5.24–5.28 as printed, with the corrected eccentricity vector (errata 5.25).
 fn placement_eq_5_27(r: [f64; 3], v: [f64; 3], mu: f64, r0: f64) -> ([f64; 3], [f64; 3]) {
     let h = cross(r, v);
-    let ev = sub(scale(1.0 / mu, cross(v, h)), scale(1.0 / norm(r), r));
+    let ev = sub(scale(cross(v, h), 1.0 / mu), scale(r, 1.0 / norm(r)));
     let e = norm(ev);
     let p = dot(h, h) / mu;
     let th0 = libm::acos((p / r0 - 1.0) / e);
-    let eh = scale(1.0 / e, ev);
+    let eh = scale(ev, 1.0 / e);
     let q = cross(h, ev);
-    let qh = scale(1.0 / norm(q), q);
+    let qh = scale(q, 1.0 / norm(q));
     let v0 = (mu / p).sqrt();
     let rp = scale(
+        add(scale(eh, libm::cos(th0)), scale(qh, libm::sin(th0))),
         r0,
-        add(scale(libm::cos(th0), eh), scale(libm::sin(th0), qh)),
     );
     let vp = scale(
+        add(scale(eh, -libm::sin(th0)), scale(qh, e + libm::cos(th0))),
         v0,
-        add(scale(-libm::sin(th0), eh), scale(e + libm::cos(th0), qh)),
     );
     (rp, vp)
 }
@@ -199,7 +200,7 @@ fn impact_helper_inverts_setup() {
                 iq.theta
             );
             // Corrected 6.98–6.101: centre of mass and its velocity where asked.
-            let cm = add(scale(mt / (mt + mi), tb.x), scale(mi / (mt + mi), ib.x));
+            let cm = add(scale(tb.x, mt / (mt + mi)), scale(ib.x, mi / (mt + mi)));
             assert!((cm[0] - 5.0).abs() < 1e-14 && (cm[1] + 1.0).abs() < 1e-14);
         }
     }
@@ -214,39 +215,39 @@ fn setup_reaches_contact_with_requested_speed_and_angle() {
     for &(t, theta) in &[(1.5, 0.6), (0.9, 0.4), (3.0, 1.3), (1.0, 0.0)] {
         let b = libm::sin(theta);
         let (mut r, mut v) = setup_relative(mu, rc, t * v_esc, b, 2.0 * rc).unwrap();
-        let acc = |r: [f64; 3]| scale(-mu / norm(r).powi(3), r);
+        let acc = |r: [f64; 3]| scale(r, -mu / norm(r).powi(3));
         let dt = 2e-5;
         let mut prev = (r, v);
         while norm(r) > rc {
             prev = (r, v);
             let k1v = acc(r);
             let k1r = v;
-            let k2v = acc(add(r, scale(dt / 2.0, k1r)));
-            let k2r = add(v, scale(dt / 2.0, k1v));
-            let k3v = acc(add(r, scale(dt / 2.0, k2r)));
-            let k3r = add(v, scale(dt / 2.0, k2v));
-            let k4v = acc(add(r, scale(dt, k3r)));
-            let k4r = add(v, scale(dt, k3v));
+            let k2v = acc(add(r, scale(k1r, dt / 2.0)));
+            let k2r = add(v, scale(k1v, dt / 2.0));
+            let k3v = acc(add(r, scale(k2r, dt / 2.0)));
+            let k3r = add(v, scale(k2v, dt / 2.0));
+            let k4v = acc(add(r, scale(k3r, dt)));
+            let k4r = add(v, scale(k3v, dt));
             r = add(
                 r,
                 scale(
+                    add(add(k1r, scale(k2r, 2.0)), add(scale(k3r, 2.0), k4r)),
                     dt / 6.0,
-                    add(add(k1r, scale(2.0, k2r)), add(scale(2.0, k3r), k4r)),
                 ),
             );
             v = add(
                 v,
                 scale(
+                    add(add(k1v, scale(k2v, 2.0)), add(scale(k3v, 2.0), k4v)),
                     dt / 6.0,
-                    add(add(k1v, scale(2.0, k2v)), add(scale(2.0, k3v), k4v)),
                 ),
             );
         }
         // Linear interpolation to |r| = r_coll is enough at this step size.
         let (d0, d1) = (norm(prev.0) - rc, norm(r) - rc);
         let w = d0 / (d0 - d1);
-        let rr = add(scale(1.0 - w, prev.0), scale(w, r));
-        let vv = add(scale(1.0 - w, prev.1), scale(w, v));
+        let rr = add(scale(prev.0, 1.0 - w), scale(r, w));
+        let vv = add(scale(prev.1, 1.0 - w), scale(v, w));
         let speed = norm(vv);
         let b_got = norm(cross(rr, vv)) / (norm(rr) * speed);
         assert!(
@@ -575,8 +576,8 @@ fn same_collision_in_both_unit_systems() {
         Body::new(
             b.mass / units::M_SUN_KG,
             b.radius / units::AU_M,
-            scale(1.0 / units::AU_M, b.x),
-            scale(1.0 / units::AU_PER_YR_M_S, b.v),
+            scale(b.x, 1.0 / units::AU_M),
+            scale(b.v, 1.0 / units::AU_PER_YR_M_S),
         )
     };
     for model in [CollisionModel::Ls2012, CollisionModel::Sl2012] {
