@@ -12,7 +12,8 @@
 use crate::BenchOptions;
 use crate::{scenes_dir, shipped_scene, timed_run};
 use anyhow::{Context, Result};
-use model::scene::nbody::{IntegratorName, NbodyScene};
+use model::nbody::IntegratorName;
+use model::scene::nbody::NbodyScene;
 use model::scene::{Scene, SceneRun};
 use plot::{self, Scale, Series};
 use std::path::Path;

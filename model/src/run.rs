@@ -1,4 +1,5 @@
-//! What every resumable run reports: where it stands after a slice, and how it failed.
+//! What every resumable run reports: where it stands after a slice, and why it failed.
+//! Times in yr (Gaussian year).
 
 use thiserror::Error;
 

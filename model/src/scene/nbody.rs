@@ -4,38 +4,22 @@
 //! Units: AU, M_sun, Gaussian year (G = 4π²); velocities AU/yr; angles in degrees.
 
 use super::{from_table, RunKind, SceneError, SceneKind};
-use crate::collision::{self, CollisionModel, EnvelopeOutcome, Regime, Resolver, Units};
-use crate::impact::{ImpactRequest, SphNote, SphPolicy};
-use crate::nbody::bs::{self, Bs};
-use crate::nbody::elements::{self, Elements};
-use crate::nbody::hybrid::Hybrid;
-use crate::nbody::ias15::{self, Ias15};
-use crate::nbody::simulation::{Simulation, Stop, DEFAULT_R_EJECT};
-use crate::nbody::whfast::WhFast;
-use crate::nbody::{vec3, Body, Damping, EventKind, Integrator, Star};
+use crate::nbody::run::NbodyResult;
 use crate::run::{Progress, RunError};
+use crate::collision::CollisionModel;
+use crate::nbody::elements::{self, Elements};
+use crate::nbody::integrator::Setup;
+use crate::nbody::simulation::{Simulation, DEFAULT_R_EJECT};
+use crate::nbody::{vec3, Body, Damping, Envelope, IntegratorName, ModelOnly, NbodyRun, Star};
 use crate::units::G_AU_MSUN_YR;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 
-/// The units of every number in an N-body result.
-pub const UNITS: &str = "AU, M_sun, yr (Gaussian year, G = 4 pi^2); velocities AU/yr; angles deg";
 /// Default star radius, AU (the thesis' figures put star-accreted planets at 5e-3 AU).
 pub const DEFAULT_STAR_RADIUS: f64 = 0.005;
 /// Default number of energy-error samples over the run.
 pub const DEFAULT_ENERGY_SAMPLES: u64 = 1000;
 /// Default WHFast/hybrid step as a fraction of the shortest initial orbital period.
 pub const DEFAULT_STEPS_PER_ORBIT: f64 = 30.0;
-
-/// Which integrator a scene uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum IntegratorName {
-    Ias15,
-    Whfast,
-    Hybrid,
-    Bs,
-}
 
 /// The `[nbody]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -141,16 +125,6 @@ pub struct BodySpec {
     /// collision model's one-shell estimate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope_binding_energy: Option<f64>,
-}
-
-/// The gas envelope a body carries into collisions, M_sun and M_sun AU² yr⁻².
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Envelope {
-    /// Envelope mass, M_sun (part of the body's mass).
-    pub mass: f64,
-    /// Binding energy [E17 (4.5)], M_sun AU² yr⁻²; None: estimated by the collision model.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub binding_energy: Option<f64>,
 }
 
 /// A validated N-body scene.
@@ -468,25 +442,13 @@ impl SceneKind for NbodyScene {
         let s = &self.nbody;
         let period = self.shortest_period(&bodies).unwrap_or(self.t_end);
         let dt = s.dt.unwrap_or(period / DEFAULT_STEPS_PER_ORBIT);
-        let integrator = match s.integrator {
-            IntegratorName::Ias15 => Integrator::Ias15(Ias15::new(
-                bodies.len(),
-                s.epsilon.unwrap_or(ias15::DEFAULT_EPSILON),
-                period / 100.0,
-            )),
-            IntegratorName::Whfast => Integrator::Whfast(WhFast::new(dt)),
-            IntegratorName::Hybrid => {
-                let mut h = Hybrid::new(dt, s.epsilon.unwrap_or(ias15::DEFAULT_EPSILON));
-                if let Some(f) = s.hill_factor {
-                    h.hill_factor = f;
-                }
-                Integrator::Hybrid(h)
-            }
-            IntegratorName::Bs => Integrator::Bs(Bs::new(
-                s.epsilon.unwrap_or(bs::DEFAULT_EPSILON),
-                period / 100.0,
-            )),
-        };
+        let integrator = s.integrator.build(&Setup {
+            bodies: bodies.len(),
+            epsilon: s.epsilon,
+            dt,
+            dt_first: period / 100.0,
+            hill_factor: s.hill_factor,
+        });
         let samples = s.energy_samples.unwrap_or(DEFAULT_ENERGY_SAMPLES);
         let sim = Simulation::new(
             self.star(),
@@ -516,381 +478,7 @@ impl SceneKind for NbodyScene {
             collision_model: s.collision_model,
             envelopes,
             collide_seconds: 0.0,
-            sph: None,
-            pending: None,
-            impacts: Vec::new(),
-        }
-    }
-}
-
-/// The result of an N-body run (AU, M_sun, yr, angles in degrees).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct NbodyResult {
-    /// The unit system, in words.
-    pub units: String,
-    /// Time reached, yr.
-    pub t: f64,
-    /// |E − E0|/|E0| now, merger offsets included (`None` when not finite).
-    pub energy_error: Option<f64>,
-    /// Largest sampled energy error (`None` when not finite).
-    pub max_energy_error: Option<f64>,
-    /// Integrator steps.
-    pub steps: u64,
-    /// The bodies at the end.
-    pub bodies: Vec<FinalBody>,
-    /// Every event, in order.
-    pub events: Vec<EventRecord>,
-}
-
-/// One body at the end of an N-body run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FinalBody {
-    pub name: String,
-    /// M_sun.
-    pub mass: f64,
-    /// Collision radius, AU.
-    pub radius: f64,
-    /// Heliocentric position, AU.
-    pub x: [f64; 3],
-    /// Heliocentric velocity, AU/yr.
-    pub v: [f64; 3],
-    /// Osculating semi-major axis, AU (`None` when not finite).
-    pub a: Option<f64>,
-    /// Eccentricity (`None` when not finite).
-    pub e: Option<f64>,
-    /// Inclination, degrees (`None` when not finite).
-    pub inc: Option<f64>,
-    /// Envelope mass, M_sun.
-    pub envelope_mass: f64,
-}
-
-/// One resolved event, by body names.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EventRecord {
-    /// yr.
-    pub t: f64,
-    pub kind: EventKind,
-    pub bodies: Vec<String>,
-    /// Collision regime (collisions only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub regime: Option<Regime>,
-    /// Masses of the bodies a collision left, M_sun, largest first (collisions only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub remnant_masses: Option<Vec<f64>>,
-    /// Mass a collision turned into untracked debris, M_sun (collisions only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub debris_mass: Option<f64>,
-    /// Envelope-model details (regime `envelope_merge` only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub envelope: Option<EnvelopeOutcome>,
-    /// v_imp/v_esc at contact (two-body corrected; collisions of massive bodies only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub v_ratio: Option<f64>,
-    /// Impact angle at contact, degrees (0 = head-on; collisions of massive bodies only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub angle: Option<f64>,
-    /// γ = m_impactor/m_target ≤ 1 (collisions of massive bodies only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub gamma: Option<f64>,
-    /// What the SPH policy did with the collision (policy on only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sph: Option<SphNote>,
-}
-
-/// What one resolved collision left: remnant masses (M_sun, largest first) and debris (M_sun).
-pub(crate) struct Collided {
-    pub(crate) regime: Regime,
-    pub(crate) masses: Vec<f64>,
-    pub(crate) debris: f64,
-    pub(crate) envelope: Option<EnvelopeOutcome>,
-    /// (v_imp/v_esc, angle in degrees, γ) at contact.
-    pub(crate) impact: Option<(f64, f64, f64)>,
-}
-
-impl Collided {
-    /// Writes the outcome into the event's record.
-    pub(crate) fn fill(self, record: &mut EventRecord) {
-        record.regime = Some(self.regime);
-        record.remnant_masses = Some(self.masses);
-        record.debris_mass = Some(self.debris);
-        record.envelope = self.envelope;
-        if let Some((v, angle, gamma)) = self.impact {
-            record.v_ratio = Some(v);
-            record.angle = Some(angle);
-            record.gamma = Some(gamma);
-        }
-    }
-}
-
-/// A collision parked until its SPH outcome arrives (resolve mode): the pair's body indices
-/// (unchanged while parked) and the event's record so far.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Pending {
-    pub i: usize,
-    pub j: usize,
-    pub record: EventRecord,
-    /// Key of the request in [`NbodyRun::impacts`].
-    pub key: u64,
-}
-
-/// (v_imp/v_esc, impact angle in degrees, γ = m_imp/m_tar) of two massive bodies at contact,
-/// from the two-body corrected impact geometry (decision F11); None for a massless body
-/// or a pair whose orbit never reaches contact.
-pub(crate) fn impact_of(a: &Body, b: &Body) -> Option<(f64, f64, f64)> {
-    if a.mass <= 0.0 || b.mass <= 0.0 {
-        return None;
-    }
-    // The more massive is the target, the first on a tie (as the outcome model takes it).
-    let (t, i) = if b.mass > a.mass { (b, a) } else { (a, b) };
-    let c = |x: &Body| collision::Body::new(x.mass, x.radius, x.x, x.v);
-    let iq = collision::impact_quantities(&c(t), &c(i), G_AU_MSUN_YR).ok()?;
-    Some((iq.v_coll / iq.v_esc, iq.theta.to_degrees(), i.mass / t.mass))
-}
-
-/// The resumable state of an N-body scene.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct NbodyRun {
-    /// yr.
-    pub t_end: f64,
-    pub sim: Simulation,
-    pub events: Vec<EventRecord>,
-    /// How collisions are resolved.
-    #[serde(default)]
-    pub collision_model: CollisionModel,
-    /// Envelopes by body name; bodies without one are solid.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub envelopes: BTreeMap<String, Envelope>,
-    /// Wall time spent resolving collisions, s (benchmark only: never serialised, so results
-    /// and checkpoints stay deterministic).
-    #[serde(skip)]
-    pub collide_seconds: f64,
-    /// SPH hand-off policy; None: the collision model settles every collision.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sph: Option<SphPolicy>,
-    /// The collision parked for its SPH outcome (resolve mode); nothing advances meanwhile.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pending: Option<Pending>,
-    /// Every SPH request made so far, in order.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub impacts: Vec<ImpactRequest>,
-}
-
-impl NbodyRun {
-    /// Advance by at most `max_steps` steps, resolving events on the way.
-    pub fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
-        let mut budget = max_steps;
-        loop {
-            if self.pending.is_some() {
-                return Ok(Progress {
-                    t: self.sim.t,
-                    t_end: self.t_end,
-                    done: false,
-                });
-            }
-            let before = self.sim.steps;
-            let stop = self.sim.advance(self.t_end, budget);
-            budget -= (self.sim.steps - before).min(budget);
-            if let Some(b) = self
-                .sim
-                .bodies
-                .iter()
-                .find(|b| !(b.x.iter().chain(&b.v).all(|c| c.is_finite())))
-            {
-                return Err(RunError::Numerical(format!(
-                    "body {} has a non-finite state at t = {} yr",
-                    b.name, self.sim.t
-                )));
-            }
-            match stop {
-                Stop::End => {
-                    return Ok(Progress {
-                        t: self.sim.t,
-                        t_end: self.t_end,
-                        done: true,
-                    })
-                }
-                Stop::Slice => {
-                    return Ok(Progress {
-                        t: self.sim.t,
-                        t_end: self.t_end,
-                        done: false,
-                    })
-                }
-                Stop::Event(ev) => {
-                    let names = ev
-                        .bodies
-                        .iter()
-                        .map(|&i| self.sim.bodies[i].name.clone())
-                        .collect();
-                    let mut record = EventRecord {
-                        t: ev.t,
-                        kind: ev.kind,
-                        bodies: names,
-                        regime: None,
-                        remnant_masses: None,
-                        debris_mass: None,
-                        envelope: None,
-                        v_ratio: None,
-                        angle: None,
-                        gamma: None,
-                        sph: None,
-                    };
-                    match ev.kind {
-                        EventKind::Collision => {
-                            let start = std::time::Instant::now();
-                            let (i, j) = (ev.bodies[0], ev.bodies[1]);
-                            if self.hand_off(i, j, &mut record)? {
-                                self.collide_seconds += start.elapsed().as_secs_f64();
-                                continue;
-                            }
-                            self.collide(i, j)?.fill(&mut record);
-                            self.collide_seconds += start.elapsed().as_secs_f64();
-                        }
-                        EventKind::Ejection | EventKind::Star => {
-                            self.sim.remove(ev.bodies[0]);
-                        }
-                    }
-                    self.events.push(record);
-                    if budget == 0 {
-                        return Ok(Progress {
-                            t: self.sim.t,
-                            t_end: self.t_end,
-                            done: self.sim.t >= self.t_end,
-                        });
-                    }
-                }
-            }
-        }
-    }
-
-    /// Resolves the contact of bodies `i` and `j` with the scene's collision model. The largest
-    /// remnant takes the target's name and disc forces, the second the impactor's. Massless
-    /// bodies and the `merge` model use perfect merging, which keeps both envelopes. After a
-    /// scaling-law outcome (envelopes ≤ 1 %, D8) the envelopes count as remnant mass and no
-    /// remnant carries one; after the envelope model the largest remnant keeps what it says.
-    pub(crate) fn collide(&mut self, i: usize, j: usize) -> Result<Collided, RunError> {
-        let names = [
-            self.sim.bodies[i].name.clone(),
-            self.sim.bodies[j].name.clone(),
-        ];
-        let gone = names.clone().map(|n| self.envelopes.remove(&n));
-        let (a, b) = (&self.sim.bodies[i], &self.sim.bodies[j]);
-        let impact = impact_of(a, b);
-        if self.collision_model == CollisionModel::Merge || a.mass <= 0.0 || b.mass <= 0.0 {
-            let m = a.mass + b.mass;
-            let keep = if b.mass > a.mass {
-                &names[1]
-            } else {
-                &names[0]
-            };
-            let env: f64 = gone.iter().flatten().map(|e| e.mass).sum();
-            if env > 0.0 {
-                // Binding energies of two envelopes do not add; the merged one is estimated.
-                self.envelopes.insert(
-                    keep.clone(),
-                    Envelope {
-                        mass: env,
-                        binding_energy: None,
-                    },
-                );
-            }
-            self.sim.merge(i, j);
-            return Ok(Collided {
-                regime: Regime::PerfectMerge,
-                masses: vec![m],
-                debris: 0.0,
-                envelope: None,
-                impact,
-            });
-        }
-        let to_c = |b: &Body| {
-            let mut c = collision::Body::new(b.mass, b.radius, b.x, b.v);
-            let k = usize::from(b.name == names[1]);
-            if let Some(e) = gone[k] {
-                c.envelope_mass = Some(e.mass);
-                c.envelope_binding_energy = e.binding_energy;
-            }
-            c
-        };
-        let out = Resolver::new(self.collision_model, Units::AuYrMsun)
-            .resolve(&to_c(a), &to_c(b))
-            .map_err(|e| {
-                RunError::Numerical(format!(
-                    "collision of {} and {} at t = {} yr: {e}",
-                    a.name, b.name, self.sim.t
-                ))
-            })?;
-        let sources = if out.target_index == 0 {
-            [i, j]
-        } else {
-            [j, i]
-        };
-        let remnants: Vec<Body> = out
-            .remnants
-            .iter()
-            .zip(sources)
-            .map(|(r, src)| {
-                let name = self.sim.bodies[src].name.clone();
-                if r.envelope_mass > 0.0 {
-                    self.envelopes.insert(
-                        name.clone(),
-                        Envelope {
-                            mass: r.envelope_mass,
-                            binding_energy: None,
-                        },
-                    );
-                }
-                Body {
-                    name,
-                    mass: r.mass,
-                    radius: r.radius,
-                    x: r.x,
-                    v: r.v,
-                    damping: self.sim.bodies[src].damping,
-                }
-            })
-            .collect();
-        let masses = remnants.iter().map(|b| b.mass).collect();
-        self.sim.replace(&[i, j], remnants);
-        Ok(Collided {
-            regime: out.regime,
-            masses,
-            debris: out.debris_mass,
-            envelope: out.envelope,
-            impact,
-        })
-    }
-
-    /// The result: t, energy errors, steps, final bodies with elements, events.
-    pub fn result(&self) -> NbodyResult {
-        let sim = &self.sim;
-        let bodies = sim
-            .bodies
-            .iter()
-            .map(|b| {
-                let el =
-                    elements::from_cartesian(G_AU_MSUN_YR * (sim.star.mass + b.mass), b.x, b.v);
-                FinalBody {
-                    name: b.name.clone(),
-                    mass: b.mass,
-                    radius: b.radius,
-                    x: b.x,
-                    v: b.v,
-                    a: Some(el.a),
-                    e: Some(el.e),
-                    inc: Some(el.inc.to_degrees()),
-                    envelope_mass: self.envelopes.get(&b.name).map_or(0.0, |e| e.mass),
-                }
-            })
-            .collect();
-        NbodyResult {
-            units: UNITS.into(),
-            t: sim.t,
-            energy_error: Some(sim.energy_error()),
-            max_energy_error: Some(sim.max_energy_error.max(sim.energy_error())),
-            steps: sim.steps,
-            bodies,
-            events: self.events.clone(),
+            hook: ModelOnly {},
         }
     }
 }

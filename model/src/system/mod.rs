@@ -24,16 +24,17 @@ pub mod tracks;
 
 use crate::collision::CollisionModel;
 use crate::disc::{Disc, DiscParams, Forcing, Taken};
-use crate::impact::{ImpactRequest, Resolution, SphNote, SphPolicy};
+use crate::impact::{ImpactRequest, Resolution, SphHandOff, SphPolicy};
 use crate::migration;
 use crate::nbody::elements::{self, Elements};
 use crate::nbody::kepler;
 use crate::nbody::simulation::Simulation;
-use crate::nbody::{Body, Damping, EventKind, Integrator, Star};
+use crate::nbody::{
+    Body, Damping, Envelope, EventKind, Integrate, Integrator, NbodyRun, SphNote, Star,
+};
 use crate::planet::growth::{Params as GrowthParams, Planet, M_EARTH_G};
 use crate::planet::track::Phase;
 use crate::run::{Progress, RunError};
-use crate::scene::nbody::{Envelope, NbodyRun};
 use crate::units::{AU_CM, G_AU_MSUN_YR, M_SUN_G};
 use budget::Budget;
 use serde::{Deserialize, Serialize};
@@ -289,7 +290,7 @@ pub struct SystemRun {
     disc_lifetime: Option<f64>,
     /// Live planets, in the N-body's body order by name.
     planets: Vec<(String, Planet)>,
-    nbody: NbodyRun,
+    nbody: NbodyRun<SphHandOff>,
     /// Collision events of `nbody` already handled.
     events_seen: usize,
     records: Vec<PlanetRecord>,
@@ -403,9 +404,11 @@ impl SystemRun {
                 collision_model: config.nbody.collision_model,
                 envelopes: Default::default(),
                 collide_seconds: 0.0,
-                sph: config.nbody.sph.clone(),
-                pending: None,
-                impacts: Vec::new(),
+                hook: SphHandOff {
+                    sph: config.nbody.sph.clone(),
+                    pending: None,
+                    impacts: Vec::new(),
+                },
             },
             config,
             t: 0.0,
@@ -526,7 +529,7 @@ impl SystemRun {
         let parts = self.timing.total();
         let mut budget = max_steps.max(1);
         // A collision parked for SPH stops all work until it is resolved.
-        while self.stop.is_none() && budget > 0 && self.nbody.pending.is_none() {
+        while self.stop.is_none() && budget > 0 && self.nbody.hook.pending.is_none() {
             match self.state {
                 StepState::Idle => {
                     let (t_end, reason) = self.end();
@@ -682,12 +685,7 @@ impl SystemRun {
             // One body, no disc force, an orbit that neither reaches the star nor the
             // ejection distance: the Kepler orbit is exact.
             self.skips.single_body += 1;
-            let h = match &self.nbody.sim.integrator {
-                Integrator::Hybrid(hy) => hy.dt,
-                Integrator::Ias15(ias) => ias.dt,
-                Integrator::Bs(bs) => bs.dt,
-                Integrator::Whfast(wh) => wh.dt,
-            };
+            let h = self.nbody.sim.integrator.dt();
             if h > 0.0 {
                 self.skips.single_body_steps_saved +=
                     libm::ceil((t_target - self.nbody.sim.t) / h) as u64;
@@ -710,7 +708,7 @@ impl SystemRun {
             self.handle_events();
             self.timing.collisions += collide + start.elapsed().as_secs_f64();
             let used = (self.nbody.sim.steps - before).max(1);
-            if !p.done || self.nbody.pending.is_some() {
+            if !p.done || self.nbody.hook.pending.is_some() {
                 return Ok(used);
             }
             used
@@ -906,7 +904,7 @@ impl SystemRun {
 
     /// Every SPH request made so far (record and resolve).
     pub fn impact_requests(&self) -> &[ImpactRequest] {
-        &self.nbody.impacts
+        &self.nbody.hook.impacts
     }
 
     /// Settles the parked collision and maps it onto the planets; the run then goes on.
