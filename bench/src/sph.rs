@@ -29,10 +29,10 @@ use model::sph::setup::{
     hydrostatic_profile, mean_h, place_particles, planet_config, BodySpec, Profile, ThermalModel,
 };
 use model::sph::tree::{direct_gravity_at, Tree};
-use model::sph::vec3::{add, norm, sub};
 use model::sph::Particles;
 use model::units::G_SI;
 use model::units::M_EARTH_KG;
+use model::vec3::{add, norm, sub};
 use plot::{self, Scale, Series};
 use rayon::prelude::*;
 use std::time::Instant;

@@ -20,3 +20,4 @@ pub mod sph;
 pub mod system;
 pub mod units;
 pub mod validation;
+pub mod vec3;

@@ -9,7 +9,7 @@ use std::path::Path;
 
 fn layer(module: &str) -> Option<usize> {
     Some(match module {
-        "units" | "run" | "validation" => 0,
+        "units" | "run" | "validation" | "vec3" => 0,
         "nbody" | "disc" | "planet" | "migration" | "collision" | "sph" => 1,
         "impact" => 2,
         "system" => 3,

@@ -2,10 +2,10 @@
 mod common;
 
 use model::nbody::ias15::Ias15;
-use model::nbody::vec3;
 use model::nbody::whfast::WhFast;
 use model::nbody::{Body, EventKind, Integrator, Simulation, Stop};
 use model::units::G_AU_MSUN_YR;
+use model::vec3;
 
 /// Two massless bodies on the same circular orbit at r = 1 AU, one prograde, one
 /// retrograde, meeting head-on. Their separation is 2r|sin((φ − 2ωt)/2)|, so first contact

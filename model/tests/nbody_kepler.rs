@@ -4,9 +4,9 @@ mod common;
 
 use model::nbody::bs::Bs;
 use model::nbody::ias15::Ias15;
-use model::nbody::vec3;
 use model::nbody::{Integrator, Simulation};
 use model::units::G_AU_MSUN_YR;
+use model::vec3;
 use std::f64::consts::PI;
 
 /// Analytic state (x, v) at time t for a body at pericentre on the x axis at t = 0, moving

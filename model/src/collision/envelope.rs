@@ -5,7 +5,7 @@
 use super::{
     geometry::ImpactQuantities, Body, Diagnostics, EnvelopeOutcome, Outcome, Regime, Remnant,
 };
-use crate::nbody::vec3::{add, scale};
+use crate::vec3::{add, scale};
 
 /// One-shell estimate of [E17 (4.5)] when no binding energy is supplied: the envelope as a single
 /// shell of mass m_env on the core at the body's radius, |E| = G (m_core + m_env/2) m_env / R.

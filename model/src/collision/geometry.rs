@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Body, CollisionError};
-use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
+use crate::vec3::{add, cross, dot, norm, scale, sub};
 
 /// Impact quantities at contact, consistent with the scaling laws (units of the call).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -4,7 +4,7 @@
 
 use super::scaling::{LrRadius, Plan};
 use super::{geometry::ImpactQuantities, Body, Diagnostics, Outcome, Regime, Remnant};
-use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
+use crate::vec3::{add, cross, dot, norm, scale, sub};
 
 /// Relative state (slr − lr) at separation `r0` on the outgoing branch of the two-body orbit
 /// through `(r, v)` with gravitational parameter `mu` (units of the call). `None` when the

@@ -2,8 +2,8 @@
 //! the N-body units with heliocentric offsets, for every model.
 
 use super::*;
-use crate::nbody::vec3::{add, dot, norm, scale, sub};
 use crate::units::{AU_M, G_AU_MSUN_YR, M_EARTH_MSUN, M_SUN_KG};
+use crate::vec3::{add, dot, norm, scale, sub};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 

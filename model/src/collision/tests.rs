@@ -3,8 +3,8 @@
 
 use super::scaling::*;
 use super::*;
-use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
 use crate::units::{M_EARTH_KG, M_EARTH_MSUN};
+use crate::vec3::{add, cross, dot, norm, scale, sub};
 use std::f64::consts::PI;
 
 const RHO_ROCK: f64 = 3000.0; // kg m⁻³, a representative bulk density for tests.

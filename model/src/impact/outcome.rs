@@ -4,11 +4,11 @@
 use super::sph_run::{ImpactStage, SphScene};
 use super::Contact;
 use crate::collision::Regime;
-use crate::nbody::vec3::{add, cross, dot, norm, scale, sub};
 use crate::sph::analysis::Remnant;
 use crate::sph::orbit::ImpactStart;
 use crate::sph::setup::envelope_gas_id;
 use crate::units::{AU_M, AU_PER_YR_M_S, G_SI, M_EARTH_KG};
+use crate::vec3::{add, cross, dot, norm, scale, sub};
 use serde::{Deserialize, Serialize};
 
 /// Clumps of fewer particles than this are not resolved remnants: their mass is debris.

@@ -12,10 +12,10 @@ use crate::sph::orbit::{ImpactGeometry, ImpactStart};
 use crate::sph::setup::{
     build_body, envelope_gas, planet_config, BodySpec, GasEnvelope, Relaxed, ThermalModel,
 };
-use crate::sph::vec3::add;
 use crate::sph::SphError;
 use crate::units::{G_SI, M_EARTH_KG, YEAR_S};
 use crate::validation::Invalid;
+use crate::vec3::add;
 use serde::{Deserialize, Serialize};
 
 /// One body of an impact.

@@ -3,7 +3,7 @@
 //! Units: AU, M_sun, Gaussian year (G = 4π²). Positions and velocities are
 //! heliocentric (star at the origin), the frame of [E17 (4.2)].
 
-use super::vec3::Vec3;
+use crate::vec3::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// The central body. Its position is the origin of the heliocentric frame.

@@ -8,7 +8,7 @@ use super::forces::{Acceleration, Forces};
 use super::ias15::add_compensated;
 use super::integrator::{Integrate, Step};
 use super::landing::{hermite_event, land_on, Start};
-use super::vec3::{self, Vec3};
+use crate::vec3::{self, Vec3};
 use serde::{Deserialize, Serialize};
 
 /// Default relative accuracy per step.

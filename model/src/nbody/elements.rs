@@ -6,7 +6,7 @@
 //! from the reference direction, so the state still round-trips.
 
 use super::kepler;
-use super::vec3::{self, Vec3};
+use crate::vec3::{self, Vec3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 

@@ -4,8 +4,8 @@
 //!
 //! Units: AU, yr, M_sun (G = 4π²).
 
-use super::vec3::{self, Vec3};
 use crate::units::G_AU_MSUN_YR;
+use crate::vec3::{self, Vec3};
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
 

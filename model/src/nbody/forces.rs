@@ -4,8 +4,8 @@
 //! Units: AU, yr, M_sun, G = 4π²; accelerations in AU/yr².
 
 use super::body::{Body, Damping, Star};
-use super::vec3::{self, Vec3};
 use crate::units::G_AU_MSUN_YR;
+use crate::vec3::{self, Vec3};
 
 /// An acceleration field a(x, v) over all bodies: what the general-purpose integrators
 /// (IAS15, Bulirsch–Stoer) integrate. Positions in AU, velocities AU/yr, output AU/yr².

@@ -15,7 +15,7 @@ use super::ias15::Ias15;
 use super::integrator::{Integrate, Step};
 use super::landing::{hermite_event, Start};
 use super::splitting::{self, KickCache};
-use super::vec3::{self, Vec3};
+use crate::vec3::{self, Vec3};
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
 

@@ -11,7 +11,7 @@ use super::forces::{Acceleration, Forces};
 use super::integrator::{Integrate, Step};
 use super::landing::{land_on, Start};
 use super::radau::{tables, NODES};
-use super::vec3::Vec3;
+use crate::vec3::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// Default accuracy parameter, as in REBOUND.

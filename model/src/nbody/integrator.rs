@@ -9,8 +9,8 @@ use super::events::{EventKind, Targets};
 use super::forces::Forces;
 use super::hybrid::Hybrid;
 use super::ias15::{self, Ias15};
-use super::vec3::Vec3;
 use super::whfast::WhFast;
+use crate::vec3::Vec3;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 

@@ -4,7 +4,7 @@
 //! derivative is the distance r > 0) and polishes it with Laguerre–Conway steps, falling
 //! back to bisection, so it converges for e → 0, e → 1 and hyperbolic orbits alike.
 
-use super::vec3::{self, Vec3};
+use crate::vec3::{self, Vec3};
 
 /// Stumpff functions c0..c3 of z, by series after quartering z and the doubling identities.
 fn stumpff(z: f64) -> [f64; 4] {

@@ -5,7 +5,7 @@
 //! Units: AU, yr, M_sun (G = 4π²).
 
 use super::events::{self, EventKind, Hermite, StepSpan, Targets};
-use super::vec3::{self, Vec3};
+use crate::vec3::{self, Vec3};
 
 /// The state at the start of the step in progress (AU, AU/yr), kept to locate an event on
 /// the step and to redo it up to the event. Scratch: not serialised.

@@ -22,7 +22,6 @@ mod radau;
 pub mod run;
 pub mod simulation;
 pub mod splitting;
-pub mod vec3;
 pub mod whfast;
 
 pub use body::{Body, Damping, Star};

@@ -8,7 +8,7 @@ use super::body::{Body, Star};
 use super::events::{Event, Targets};
 use super::forces::{energy_of, Forces};
 use super::integrator::{Integrate, Integrator, Step};
-use super::vec3::{self, Vec3};
+use crate::vec3::{self, Vec3};
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
 

@@ -5,7 +5,7 @@
 
 use super::forces::Forces;
 use super::kepler;
-use super::vec3::{self, Vec3};
+use crate::vec3::{self, Vec3};
 
 /// Heliocentric velocities `v` → barycentric `u`: u_i = v_i − Σ m_j v_j / M_total.
 pub fn to_barycentric(f: &Forces, v: &[Vec3], u: &mut Vec<Vec3>) {

@@ -8,7 +8,7 @@ use super::forces::Forces;
 use super::integrator::{Integrate, Step};
 use super::landing::{hermite_event, land_on, Start};
 use super::splitting::{self, KickCache};
-use super::vec3::Vec3;
+use crate::vec3::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// Integrator state: the fixed step. The kick cache and the step start only save work.

@@ -4,14 +4,15 @@
 //! Units: AU, M_sun, Gaussian year (G = 4π²); velocities AU/yr; angles in degrees.
 
 use super::{from_table, RunKind, SceneError, SceneKind};
-use crate::nbody::run::NbodyResult;
-use crate::run::{Progress, RunError};
 use crate::collision::CollisionModel;
 use crate::nbody::elements::{self, Elements};
 use crate::nbody::integrator::Setup;
+use crate::nbody::run::NbodyResult;
 use crate::nbody::simulation::{Simulation, DEFAULT_R_EJECT};
-use crate::nbody::{vec3, Body, Damping, Envelope, IntegratorName, ModelOnly, NbodyRun, Star};
+use crate::nbody::{Body, Damping, Envelope, IntegratorName, ModelOnly, NbodyRun, Star};
+use crate::run::{Progress, RunError};
 use crate::units::G_AU_MSUN_YR;
+use crate::vec3;
 use serde::{Deserialize, Serialize};
 
 /// Default star radius, AU (the thesis' figures put star-accreted planets at 5e-3 AU).

@@ -8,8 +8,8 @@
 //! adds nothing (the clump COM and mass are updated after each addition).
 
 use super::eos::EosTable;
-use super::vec3::*;
 use super::Particles;
+use crate::vec3::*;
 use serde::{Deserialize, Serialize};
 
 /// One bound remnant.

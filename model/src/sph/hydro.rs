@@ -15,8 +15,8 @@
 use super::eos::EosTable;
 use super::kernel::Kernel;
 use super::tree::{direct_gravity_at, Tree};
-use super::vec3::*;
 use super::{Particles, SphError};
+use crate::vec3::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

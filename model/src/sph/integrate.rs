@@ -8,8 +8,8 @@
 
 use super::eos::{EosTable, MaterialSpec};
 use super::hydro::{derivatives, energies, DensityMode, Derivs, HydroConfig, StepLimits};
-use super::vec3::*;
 use super::{Particles, SphError};
+use crate::vec3::*;
 use serde::{Deserialize, Serialize};
 
 /// Integrator choice.

@@ -16,7 +16,6 @@ pub mod orbit;
 pub mod setup;
 pub mod tree;
 // The N-body engine's 3-vector helpers serve SPH too: one set of them in the crate.
-pub use crate::nbody::vec3;
 
 #[cfg(test)]
 mod tests;

@@ -1,8 +1,8 @@
 //! Impact orbit setup ([E17 §6.6.3], [E17 (6.79)–(6.105)] corrected, decision S13), SI units.
 //! Impact angle θ: 0 = head-on, 90° = grazing (Ch5/7/8 convention).
 
-use super::vec3::*;
 use super::SphError;
+use crate::vec3::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 

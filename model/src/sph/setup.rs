@@ -14,9 +14,9 @@
 use super::eos::{Eos, GammaLawGas, MaterialSpec, Tillotson, TillotsonMaterial, TILLOTSON_CP};
 use super::hydro::{Gravity, HydroConfig, StepLimits};
 use super::integrate::{Integrator, Sim, SimConfig};
-use super::vec3::*;
 use super::{Particles, SphError};
 use crate::units::{G_SI, K_B_CGS, M_EARTH_KG, M_H_CGS};
+use crate::vec3::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 

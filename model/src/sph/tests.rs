@@ -5,8 +5,8 @@
 use super::eos::MaterialSpec;
 use super::hydro::{Gravity, HydroConfig, StepLimits};
 use super::integrate::{momenta, Integrator, Sim, SimConfig, SimState};
-use super::vec3::*;
 use super::Particles;
+use crate::vec3::*;
 
 /// Exact solution of the Riemann problem for an ideal gas (Toro 2009, ch. 4).
 pub struct Riemann {

@@ -7,7 +7,7 @@
 //! thread count. Units follow the inputs (L, M; G passed in).
 
 use super::kernel::{grav_force_factor, grav_potential};
-use super::vec3::*;
+use crate::vec3::*;
 use rayon::prelude::*;
 
 /// Maximum particles in a leaf (a performance choice; the thesis refines to 1).

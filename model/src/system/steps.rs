@@ -9,8 +9,8 @@
 //!   cut a step below dt_min (their rejection halves it).
 
 use crate::nbody::simulation::Simulation;
-use crate::nbody::vec3;
 use crate::planet::growth::Planet;
+use crate::vec3;
 use serde::{Deserialize, Serialize};
 
 /// Formation-step criteria. Times in yr.
