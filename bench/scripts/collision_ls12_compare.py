@@ -83,7 +83,7 @@ def collide(cmd, model, tar, imp, params=None):
     return json.loads(out.stdout)
 
 
-# ---- independent transcription of the laws (spec collisions.md §4, §5; literature §9) ----
+# ---- independent transcription of the laws (Leinhardt & Stewart 2012 §§4-5) ----
 
 def oracle(m_t, gamma, t, b, mu_bar=MU_BAR, slr_form="thesis", graze_merge=False):
     m_i = gamma * m_t

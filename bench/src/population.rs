@@ -103,7 +103,7 @@ fn calibrate_grid(opts: &BenchOptions) -> Result<()> {
          # The sampler interpolates ln(lifetime) linearly in ln(wind_rate) per disc and inverts\n\
          # it, clamping at the grid ends (model::population::calibration).\n\
          # Global fit of the Bern form over the {} curve nodes, for comparison (Bern:\n\
-         # 1.78 Myr, 0.4, -2.5; literature.md §1.6):\n\
+         # 1.78 Myr, 0.4, -2.5; the Bern population generator, make_list.f):\n\
          #   lifetime = {:.4} Myr * (sigma0/100)^{:.4} * (wind_rate/1e-7)^{:.4}, rms {:.3} dex",
         grid.len(),
         fit.n,
