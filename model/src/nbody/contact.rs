@@ -37,7 +37,7 @@ impl Collided {
 }
 
 /// (v_imp/v_esc, impact angle in degrees, γ = m_imp/m_tar) of two massive bodies at contact,
-/// from the two-body corrected impact geometry (collision spec §1.2); None for a massless body
+/// from the two-body corrected impact geometry [E17 (5.4)–(5.7)]; None for a massless body
 /// or a pair whose orbit never reaches contact.
 pub(crate) fn impact_of(a: &Body, b: &Body) -> Option<(f64, f64, f64)> {
     if a.mass <= 0.0 || b.mass <= 0.0 {
