@@ -2,13 +2,14 @@
 //! beside the byte-exact `systems.result` text, read from the run's typed result.
 
 use model::scene::SceneRun;
-use serde_json::json;
+use serde_json::{json, Value};
 
 use crate::store::{BodyRow, EventRow};
 
 /// Final bodies (name, mass, radius, x, v, a, e, inc), events (t, kind, bodies) and a summary
-/// object as JSON text. Run kinds without bodies give empty tables.
-pub fn tables(run: &SceneRun) -> (Vec<BodyRow>, Vec<EventRow>, String) {
+/// object (`t` of the stored `result`, the counts) as JSON text. Run kinds without bodies give
+/// empty tables.
+pub fn tables(run: &SceneRun, result: &Value) -> (Vec<BodyRow>, Vec<EventRow>, String) {
     let (bodies, events) = match run {
         SceneRun::Nbody(r) => {
             let r = r.result();
@@ -40,7 +41,7 @@ pub fn tables(run: &SceneRun) -> (Vec<BodyRow>, Vec<EventRow>, String) {
         _ => (Vec::new(), Vec::new()),
     };
     let summary = json!({
-        "t": run.result().get("t"),
+        "t": result.get("t"),
         "bodies": bodies.len(),
         "events": events.len(),
     })
@@ -75,7 +76,7 @@ inc = 1.3
         .unwrap();
         let mut run = scene.start();
         while !run.advance(1000).unwrap().done {}
-        let (b, e, s) = tables(&run);
+        let (b, e, s) = tables(&run, &run.result());
         assert_eq!(b.len(), 1);
         assert_eq!(b[0].name, "p");
         assert!((b[0].a.unwrap() - 5.2).abs() < 1e-9);

@@ -446,7 +446,7 @@ async fn complete(
 ) -> Result<Outcome> {
     let value = run.result();
     let result = serde_json::to_string(&value)?;
-    let (bodies, events, summary) = jobs::ingest::tables(run);
+    let (bodies, events, summary) = jobs::ingest::tables(run, &value);
     let formation = match run {
         SceneRun::Formation(f) => Some(jobs::FormationRows::from_result(&f.result())),
         _ => None,
