@@ -89,7 +89,9 @@ fn resolve_mode_parks_the_parent_and_a_killed_sph_child_resumes_byte_identically
     let db_dir = scratch("impact-kill");
     let b = pg_database("impact_kill");
     submit(&db_dir, &b, &text);
-    let parent = worker(&db_dir, &b, "formation", "60s");
+    // The parent's worker lives until the test stops it: it must outlast the SPH child,
+    // however long the child takes on this machine.
+    let parent = worker(&db_dir, &b, "formation", "900s");
     wait_for("the parent waiting", Duration::from_secs(60), || {
         (job_state(&b, "formation") == "waiting").then_some(())
     });
@@ -221,7 +223,7 @@ fn a_failing_sph_child_falls_back_to_the_scaling_laws() {
     let db = format!("sqlite:{}", dir.join("pop.db").display());
     let text = scene("resolve", 600, 0.5);
     submit(&dir, &db, &text);
-    let parent = worker(&dir, &db, "formation", "60s");
+    let parent = worker(&dir, &db, "formation", "900s");
     wait_for("the parent waiting", Duration::from_secs(60), || {
         (job_state(&db, "formation") == "waiting").then_some(())
     });
