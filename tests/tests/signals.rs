@@ -190,7 +190,9 @@ fn sigusr2_exits_after_next_regular_checkpoint_and_double_sigint_exits_at_once()
     let _g = serial();
     let dir = scratch("usr2");
     let db = format!("sqlite:{}", dir.join("pop.db").display());
-    let reference = one_long_job(&dir, &db, 5.0);
+    // Long enough that the job is still running when the second worker gets its two INTs
+    // (with 5 s of work the first INT sometimes went unseen in CI).
+    let reference = one_long_job(&dir, &db, 10.0);
     let mut a = Worker::spawn(
         &dir,
         &db,
