@@ -7,7 +7,7 @@ use super::events::Targets;
 use super::forces::{Acceleration, Forces};
 use super::ias15::add_compensated;
 use super::integrator::{Integrate, Step};
-use super::landing::{hermite_event, land_on, Start};
+use super::landing::{hermite_event, Start};
 use crate::vec3::{self, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -228,18 +228,11 @@ impl Integrate for Bs {
         start.record(x, v);
         let dt = self.adaptive_step(forces, x, v, dt_max);
         let found = hermite_event(&start.x0, &start.v0, x, v, dt, targets);
-        let (dt, event) = land_on(
-            found,
-            dt,
-            targets,
-            &start.x0,
-            &start.v0,
-            x,
-            v,
-            |x, v, tau| self.step_exact(forces, x, v, tau),
-        );
+        let taken = start.land_on(found, dt, targets, x, v, |x, v, tau| {
+            self.step_exact(forces, x, v, tau)
+        });
         self.start = start;
-        Step { dt, event }
+        taken
     }
 
     fn dt(&self) -> f64 {

@@ -9,7 +9,7 @@
 use super::events::{self, StepSpan, Targets};
 use super::forces::{Acceleration, Forces};
 use super::integrator::{Integrate, Step};
-use super::landing::{land_on, Start};
+use super::landing::Start;
 use super::radau::{tables, NODES};
 use crate::vec3::Vec3;
 use serde::{Deserialize, Serialize};
@@ -416,18 +416,11 @@ impl Integrate for Ias15 {
             path: self.dense(),
         };
         let found = events::find_first(&span, targets);
-        let (dt, event) = land_on(
-            found,
-            dt,
-            targets,
-            &start.x0,
-            &start.v0,
-            x,
-            v,
-            |x, v, tau| self.step_exact(forces, x, v, tau),
-        );
+        let taken = start.land_on(found, dt, targets, x, v, |x, v, tau| {
+            self.step_exact(forces, x, v, tau)
+        });
         self.start = start;
-        Step { dt, event }
+        taken
     }
 
     fn dt(&self) -> f64 {

@@ -5,6 +5,7 @@
 //! Units: AU, yr, M_sun (G = 4π²).
 
 use super::events::{self, EventKind, Hermite, StepSpan, Targets};
+use super::integrator::Step;
 use crate::vec3::{self, Vec3};
 
 /// The state at the start of the step in progress (AU, AU/yr), kept to locate an event on
@@ -25,25 +26,25 @@ impl Start {
     }
 }
 
-/// The step actually taken: the full step `dt` (yr) when nothing happened in it, or a redo
-/// from (x0, v0) that lands on the event found at fraction h of the step.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn land_on(
-    found: Option<(f64, EventKind, Vec<usize>)>,
-    dt: f64,
-    tg: &Targets<'_>,
-    x0: &[Vec3],
-    v0: &[Vec3],
-    x: &mut [Vec3],
-    v: &mut [Vec3],
-    step: impl FnMut(&mut [Vec3], &mut [Vec3], f64),
-) -> (f64, Option<(EventKind, Vec<usize>)>) {
-    match found {
-        Some((h, kind, bodies)) => {
-            let tau = land(tg, kind, &bodies, h * dt, x0, v0, x, v, step);
-            (tau, Some((kind, bodies)))
+impl Start {
+    /// The step actually taken from this start: the full step `dt` (yr) when nothing happened
+    /// in it, or a redo from (x0, v0) that lands on the event found at fraction h of the step.
+    pub(crate) fn land_on(
+        &self,
+        found: Option<(f64, EventKind, Vec<usize>)>,
+        dt: f64,
+        tg: &Targets<'_>,
+        x: &mut [Vec3],
+        v: &mut [Vec3],
+        step: impl FnMut(&mut [Vec3], &mut [Vec3], f64),
+    ) -> Step {
+        match found {
+            Some((h, kind, bodies)) => Step {
+                dt: land(tg, kind, &bodies, h * dt, &self.x0, &self.v0, x, v, step),
+                event: Some((kind, bodies)),
+            },
+            None => Step { dt, event: None },
         }
-        None => (dt, None),
     }
 }
 

@@ -6,7 +6,7 @@
 use super::events::Targets;
 use super::forces::Forces;
 use super::integrator::{Integrate, Step};
-use super::landing::{hermite_event, land_on, Start};
+use super::landing::{hermite_event, Start};
 use super::splitting::{self, KickCache};
 use crate::vec3::Vec3;
 use serde::{Deserialize, Serialize};
@@ -61,18 +61,11 @@ impl Integrate for WhFast {
         let dt = self.dt.min(dt_max);
         self.step_exact(forces, x, v, dt);
         let found = hermite_event(&start.x0, &start.v0, x, v, dt, targets);
-        let (dt, event) = land_on(
-            found,
-            dt,
-            targets,
-            &start.x0,
-            &start.v0,
-            x,
-            v,
-            |x, v, tau| self.step_exact(forces, x, v, tau),
-        );
+        let taken = start.land_on(found, dt, targets, x, v, |x, v, tau| {
+            self.step_exact(forces, x, v, tau)
+        });
         self.start = start;
-        Step { dt, event }
+        taken
     }
 
     fn dt(&self) -> f64 {
