@@ -7,8 +7,7 @@ cd "$(dirname "$0")/.."
 bash deploy/local/setup.sh
 # shellcheck source=tests/services.sh
 source tests/services.sh
-# The end-to-end tests start the release binaries as real processes.
-cargo build --release -p coordinator -p worker
-export POPSYNTH_BIN_DIR="${CARGO_TARGET_DIR:-$PWD/target}/release"
-# Numerical tests are built optimised ([profile.test] opt-level = 3 in Cargo.toml).
+# Numerical tests are built optimised ([profile.test] opt-level = 3 in Cargo.toml). The
+# end-to-end tests start the `popsynth` and `popsynth-worker` this same build puts next to
+# the test binaries (e2e::bin_dir), so the tree is compiled once, not also with --release.
 cargo test --workspace --all-targets --no-fail-fast "$@"

@@ -1,7 +1,8 @@
 //! Helpers for popsynth's end-to-end tests: real `popsynth` / `popsynth-worker` processes,
 //! real SQLite files and a real PostgreSQL server (tests/services.sh), real signals.
 //!
-//! Binaries come from `POPSYNTH_BIN_DIR` (set by tests/run.sh after `cargo build`).
+//! Binaries come from the target profile directory these tests were built into (a
+//! `cargo test --workspace` builds them there), or from `POPSYNTH_BIN_DIR` when it is set.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};

@@ -14,7 +14,7 @@ fn dir() -> std::path::PathBuf {
 
 /// The shipped scene, shortened to 2e5 yr on a coarse disc grid.
 fn scene() -> String {
-    include_str!("../../deploy/scenes/planet.toml")
+    include_str!("../../../deploy/scenes/planet.toml")
         .replace("t_end = 2.0e7", "t_end = 2.0e5")
         .replace("wind_rate = 1e-7", "wind_rate = 1e-7\nn_cells = 60")
 }

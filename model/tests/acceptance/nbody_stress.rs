@@ -1,6 +1,6 @@
 //! Stress: each case must complete with finite states and its maximum |ΔE/E| (sampled 100
 //! times, merger offsets included) under the stated bound. An error or panic fails.
-mod common;
+use crate::common;
 
 use model::nbody::hybrid::Hybrid;
 use model::nbody::ias15::Ias15;

@@ -13,7 +13,7 @@
 //! re-blesses them, and says why in its commit:
 //!
 //! ```sh
-//! POPSYNTH_BLESS=1 cargo test --release -p e2e --test golden -- --include-ignored
+//! POPSYNTH_BLESS=1 cargo test --workspace --bins --test end_to_end golden -- --include-ignored
 //! ```
 //!
 //! The two scenes that take minutes (the compact embryo ensemble, 1e4 yr, and the SPH impact)
@@ -47,7 +47,7 @@ fn golden(name: &str, actual: &str) {
     }
     let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
         panic!(
-            "{}: {e} (bless with POPSYNTH_BLESS=1, see tests/tests/golden.rs)",
+            "{}: {e} (bless with POPSYNTH_BLESS=1, see tests/tests/end_to_end/golden.rs)",
             path.display()
         )
     });

@@ -1,6 +1,6 @@
 //! Disc forces [E17 (4.7)–(4.9)] against their analytic decay laws, for every
 //! integrator.
-mod common;
+use crate::common;
 
 use model::nbody::elements;
 use model::nbody::{Damping, Simulation};

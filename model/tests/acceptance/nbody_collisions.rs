@@ -1,5 +1,5 @@
 //! Collisions: contact time, fast pass-through, and perfect-merger conservation.
-mod common;
+use crate::common;
 
 use model::nbody::ias15::Ias15;
 use model::nbody::whfast::WhFast;

@@ -29,6 +29,7 @@ fn pg_ctl(args: &str) {
 
 #[test]
 fn postgres_outage_mid_job_is_waited_out() {
+    let _g = serial();
     let dir = scratch("outage");
     let db = pg_database("outage");
     let t_end = sized_t_end(&dir, 5.0);

@@ -262,7 +262,7 @@ fn a_system_depends_only_on_seed_and_index() {
 
 #[test]
 fn example_spec_parses_and_round_trips() {
-    let text = include_str!("../../deploy/populations/example.toml");
+    let text = include_str!("../../../deploy/populations/example.toml");
     let s = PopulationSpec::from_toml_str(text).unwrap();
     let mut want = PopulationSpec::new("example", 100, 42);
     assert_eq!(s, want);

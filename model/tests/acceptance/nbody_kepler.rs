@@ -1,6 +1,6 @@
 //! Two-body orbits against the analytic Kepler solution (Kepler's equation solved by Newton
 //! here, independently of the engine's universal-variable solver).
-mod common;
+use crate::common;
 
 use model::nbody::bs::Bs;
 use model::nbody::ias15::Ias15;

@@ -1,5 +1,5 @@
 //! Outer Solar System over 1000 Jupiter periods: maximum |ΔE/E| sampled 1000 times.
-mod common;
+use crate::common;
 
 use model::nbody::IntegratorName;
 

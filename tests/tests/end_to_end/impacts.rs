@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use e2e::*;
 
-const SCENE: &str = include_str!("../scenes/crossing-embryos.toml");
+const SCENE: &str = include_str!("../../scenes/crossing-embryos.toml");
 
 fn scene(mode: &str, particles: u64, hours: f64) -> String {
     format!("{SCENE}[sph]\nmode = \"{mode}\"\nparticles = {particles}\nduration = {hours}\n")

@@ -4,7 +4,7 @@
 
 use model::scene::{Scene, SceneRun};
 
-const EXAMPLE: &str = include_str!("../../deploy/scenes/formation.toml");
+const EXAMPLE: &str = include_str!("../../../deploy/scenes/formation.toml");
 
 fn with_t_end(t_end: f64) -> String {
     EXAMPLE.replace("t_end = 2.0e4", &format!("t_end = {t_end:?}"))

@@ -77,6 +77,7 @@ fn drain(db: &str, tag: &str) {
 
 #[test]
 fn eight_workers_sqlite_exactly_once() {
+    let _g = serial();
     let dir = scratch("conc-sqlite-db");
     drain(
         &format!("sqlite:{}", dir.join("pop.db").display()),
@@ -86,5 +87,6 @@ fn eight_workers_sqlite_exactly_once() {
 
 #[test]
 fn eight_workers_postgres_exactly_once() {
+    let _g = serial();
     drain(&pg_database("conc"), "conc-pg");
 }

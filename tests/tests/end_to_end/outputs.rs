@@ -7,7 +7,7 @@ use e2e::*;
 
 /// The shipped disc scene, ended early so the test stays short.
 fn short_disc_scene(t_end: f64) -> String {
-    include_str!("../../deploy/scenes/disc.toml")
+    include_str!("../../../deploy/scenes/disc.toml")
         .lines()
         .map(|l| {
             if l.starts_with("t_end") {
@@ -22,6 +22,7 @@ fn short_disc_scene(t_end: f64) -> String {
 
 #[test]
 fn disc_job_profiles_are_recorded_and_match_a_local_run() {
+    let _g = serial();
     let dir = scratch("outputs");
     let db = format!("sqlite:{}", dir.join("pop.db").display());
     let data = dir.join("data");

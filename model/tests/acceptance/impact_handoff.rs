@@ -6,7 +6,7 @@ use model::impact::{Resolution, SphOutcome};
 use model::scene::{Scene, SceneRun};
 use serde_json::Value;
 
-const SCENE: &str = include_str!("../../tests/scenes/crossing-embryos.toml");
+const SCENE: &str = include_str!("../../../tests/scenes/crossing-embryos.toml");
 
 fn with_sph(mode: &str, extra: &str) -> String {
     format!("{SCENE}[sph]\nmode = \"{mode}\"\nparticles = 600\nduration = 0.5\n{extra}")

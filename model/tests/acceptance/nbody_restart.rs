@@ -1,6 +1,6 @@
 //! Restart: integrate to t1, serialise, resume to t2; bitwise equal to the uninterrupted
 //! run, and independent of how the run is cut into slices, for every integrator.
-mod common;
+use crate::common;
 
 use model::nbody::Simulation;
 
