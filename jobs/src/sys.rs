@@ -49,16 +49,26 @@ pub fn hostname() -> String {
 
 #[cfg(test)]
 mod tests {
+    /// Spin until the thread's CPU clock has advanced 50 ms (a loaded machine gives the thread
+    /// only part of the wall time, so the loop follows the CPU clock, with a 20 s wall cap);
+    /// a thread's CPU time can never exceed the wall time that passed.
     #[test]
     fn cpu_time_advances_with_work() {
         let t0 = super::thread_cpu_seconds();
-        let mut x = 0u64;
         let start = std::time::Instant::now();
-        while start.elapsed().as_millis() < 50 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+        let mut x = 0u64;
+        while super::thread_cpu_seconds() - t0 < 0.05 {
+            assert!(
+                start.elapsed().as_secs() < 20,
+                "thread CPU clock did not advance"
+            );
+            for _ in 0..10_000 {
+                x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+            }
         }
         std::hint::black_box(x);
         let dt = super::thread_cpu_seconds() - t0;
-        assert!(dt > 0.02 && dt < 1.0, "{dt}");
+        let wall = start.elapsed().as_secs_f64();
+        assert!(dt >= 0.05 && dt <= wall + 1e-3, "cpu {dt} s, wall {wall} s");
     }
 }
