@@ -3,9 +3,9 @@
 //! 1. Lynden-Bell & Pringle (ν ∝ r): wall time against relative L1 error for TR-BDF2 and
 //!    backward Euler over grid resolutions and time steps, and the measured convergence
 //!    orders in space (fine steps) and time (self-convergence on a fixed grid).
-//! 2. Thermal structure: direct root solve against the pre-computed (r, Σ) table, time
-//!    per evaluation and error of the table.
-//!    Also the one-zone law against the full vertical structure (`disc_vertical.csv`).
+//! 2. Thermal structure: the one-zone law's direct root solve against its cell table
+//!    (`disc_thermal.csv`), and the shipped vertical-structure table against the direct
+//!    vertical solve with irradiation, the one-zone law alongside (`disc_vertical.csv`).
 //! 3. The full disc of `deploy/scenes/disc.toml` evolved to dispersal at the default
 //!    resolution: wall time (target < 1 s) and lifetime against the largest step.
 
@@ -235,91 +235,155 @@ fn thermal(opts: &BenchOptions) -> Result<()> {
     Ok(())
 }
 
-/// The one-zone law and the table against the full vertical structure (Appendix A,
-/// irradiation off because the vertical solver has none).
+/// Issue 17 item 9: the shipped vertical-structure table against the direct vertical
+/// solve of Appendix A (irradiation on, the populations' thermal parameters), off-node over
+/// the populations' grid (0.1–1000 AU, Σ = 1e-4 … 1e5 g cm⁻²), with the one-zone law
+/// alongside; and the cost of one column. Points whose table cell spans an opacity-regime
+/// jump (neighbouring nodes > 30 % apart in T) are reported apart.
 fn vertical(opts: &BenchOptions) -> Result<()> {
-    let d = Disc::new(DiscParams {
-        irradiation: false,
-        ..DiscParams::default()
-    })
-    .map_err(anyhow::Error::msg)?;
-    let params = disc_thermal(&d);
-    let radii: &[f64] = if opts.quick {
-        &[1.0, 10.0]
-    } else {
-        &[0.3, 1.0, 3.0, 10.0, 30.0]
-    };
-    let sigmas: &[f64] = if opts.quick {
-        &[10.0, 1000.0]
-    } else {
-        &[1.0, 10.0, 100.0, 1000.0]
-    };
+    use model::disc::vertical;
+    use model::disc::vertical_table::{self as vt, VerticalTable};
+    let params = DiscParams::default().thermal_params();
+    let tab = VerticalTable::shipped();
+    anyhow::ensure!(
+        tab.params() == &params,
+        "shipped table is for other parameters"
+    );
+    // Cost per column: cold starts, then one warm-started sweep (as the table build does).
+    let t0 = Instant::now();
+    let n_cold = if opts.quick { 20 } else { 200 };
+    for k in 0..n_cold {
+        let r = AU_CM * 10f64.powf(-1.0 + 4.0 * (k as f64 + 0.5) / n_cold as f64);
+        let _ = vertical::solve(&params, r, 100.0);
+    }
+    let per_cold = t0.elapsed().as_secs_f64() / n_cold as f64;
+    let t0 = Instant::now();
+    let _ = vt::row(&params, AU_CM);
+    let per_warm = t0.elapsed().as_secs_f64() / vt::N_SIGMA as f64;
+    let (r_step, s_step) = if opts.quick { (8, 8) } else { (1, 1) };
+    let jump = (1.3f64).ln();
     let mut rows = Vec::new();
-    let (mut t_vert, mut t_one, mut worst, mut mean, mut n) = (0.0, 0.0, 0.0f64, 0.0, 0.0);
-    for &r_au in radii {
-        for &s in sigmas {
+    let mut worst_by_sigma: Vec<(f64, f64, f64)> = Vec::new();
+    let (mut n_ok, mut n_jump, mut n_fail) = (0usize, 0usize, 0usize);
+    let (mut max_ok, mut mean_ok, mut max_jump, mut max_jump_lo) = (0.0f64, 0.0, 0.0f64, 0.0f64);
+    let (mut n_jump_lo, mut max_one_zone, mut mean_one_zone) = (0usize, 0.0f64, 0.0);
+    let (mut worst_at, mut t_direct) = ((0.0, 0.0), 0.0);
+    // Σ nodes 0 … 108 are 1e-4 … 1e5 g cm⁻².
+    for k in (0..108).step_by(s_step) {
+        let s = vt::sigma_node(k) * 10f64.powf(0.5 / vt::SIGMA_PER_DECADE as f64);
+        let (mut w_tab, mut w_one) = (0.0f64, 0.0f64);
+        for j in (0..vt::N_R - 1).step_by(r_step) {
+            let r_au = vt::r_node(j) * 10f64.powf(0.5 / vt::R_PER_DECADE as f64);
             let r = r_au * AU_CM;
-            let t0 = Instant::now();
-            let v = model::disc::vertical::solve(&params, r, s);
-            t_vert += t0.elapsed().as_secs_f64();
-            let t0 = Instant::now();
-            let t1 = params.solve_t(r, s);
-            t_one += t0.elapsed().as_secs_f64();
-            let (tv, rel) = match v {
-                Some(v) => (v.t_c, t1 / v.t_c - 1.0),
-                None => (f64::NAN, f64::NAN),
+            let t = Instant::now();
+            let direct = vertical::solve(&params, r, s);
+            t_direct += t.elapsed().as_secs_f64();
+            let Some(direct) = direct else {
+                n_fail += 1;
+                continue;
             };
-            if rel.is_finite() {
-                worst = worst.max(rel.abs());
-                mean += rel.abs();
-                n += 1.0;
+            let t_tab = tab.t(r, s);
+            let t_one = params.solve_t(r, s);
+            let e = (t_tab / direct.t_c - 1.0).abs();
+            let e1 = (t_one / direct.t_c - 1.0).abs();
+            // The four nodes around the point and their neighbours in Σ.
+            let cell: Vec<f64> = [j, j + 1]
+                .iter()
+                .flat_map(|&jj| {
+                    (k.saturating_sub(1)..=(k + 2).min(vt::N_SIGMA - 1)).map(move |kk| (jj, kk))
+                })
+                .map(|(jj, kk)| tab.node(jj, kk).ln())
+                .collect();
+            let span = cell.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                - cell.iter().copied().fold(f64::INFINITY, f64::min);
+            let near_jump = [j, j + 1].iter().any(|&jj| {
+                (k.saturating_sub(1)..(k + 2).min(vt::N_SIGMA - 1))
+                    .any(|kk| (tab.node(jj, kk + 1) / tab.node(jj, kk)).ln().abs() > jump)
+            }) || (k..=k + 1)
+                .any(|kk| (tab.node(j + 1, kk) / tab.node(j, kk)).ln().abs() > jump);
+            if near_jump {
+                n_jump += 1;
+                max_jump = max_jump.max(e);
+                if s < 3e4 {
+                    n_jump_lo += 1;
+                    max_jump_lo = max_jump_lo.max(e);
+                }
+            } else {
+                n_ok += 1;
+                if e > max_ok {
+                    max_ok = e;
+                    worst_at = (r_au, s);
+                }
+                mean_ok += e;
+                w_tab = w_tab.max(e);
             }
+            max_one_zone = max_one_zone.max(e1);
+            mean_one_zone += e1;
+            w_one = w_one.max(e1);
             rows.push(vec![
-                r_au.to_string(),
-                s.to_string(),
-                format!("{tv:.6e}"),
-                format!("{t1:.6e}"),
-                format!("{rel:.4e}"),
+                format!("{r_au:.4}"),
+                format!("{s:.4e}"),
+                format!("{:.6e}", direct.t_c),
+                format!("{:.3e}", t_tab / direct.t_c - 1.0),
+                format!("{:.3e}", t_one / direct.t_c - 1.0),
+                (near_jump as u8).to_string(),
+                format!("{span:.3}"),
             ]);
         }
+        worst_by_sigma.push((s, w_tab.max(1e-8), w_one.max(1e-8)));
     }
-    let pts = rows.len() as f64;
+    let n_all = n_ok + n_jump;
     println!(
-        "disc vertical structure vs one-zone: {} points, mean |ΔT/T| {:.3}, max {:.3}; {:.2e} s per vertical solve, {:.2e} s per one-zone solve",
-        rows.len(),
-        mean / n,
-        worst,
-        t_vert / pts,
-        t_one / pts
+        "disc vertical table vs direct vertical solve (irradiation on, off-node, 0.1–1000 AU, \
+         Σ 1e-4–1e5): {n_all} points ({n_fail} direct solves failed); away from regime jumps \
+         {n_ok} points, max |ΔT/T| {max_ok:.4} (at {:.3} AU, Σ {:.3e}), mean {:.2e}; {n_jump} \
+         points next to a jump excluded, max {max_jump:.3} ({n_jump_lo} of them at Σ < 3e4: \
+         max {max_jump_lo:.4}); one-zone vs vertical: mean {:.3}, max {max_one_zone:.3}; \
+         {:.2} ms per column cold, {:.2} ms warm-started, {:.2} ms mean over the comparison",
+        worst_at.0,
+        worst_at.1,
+        mean_ok / n_ok.max(1) as f64,
+        mean_one_zone / n_all.max(1) as f64,
+        per_cold * 1e3,
+        per_warm * 1e3,
+        1e3 * t_direct / (n_all + n_fail).max(1) as f64,
     );
     plot::write_csv(
         &opts.out.join("disc_vertical.csv"),
         &[
             "r_au",
             "sigma_g_cm2",
-            "t_vertical_k",
-            "t_one_zone_k",
-            "rel_diff",
+            "t_direct_k",
+            "rel_table",
+            "rel_one_zone",
+            "near_jump",
+            "ln_t_span_of_cell",
         ],
         &rows,
+    )?;
+    plot::line_plot(
+        &opts.out.join("disc_vertical.png"),
+        "T_mid vs the direct vertical solve: worst over r (table: away from jumps)",
+        "Σ [g cm^-2]",
+        "max |ΔT/T|",
+        (Scale::Log, Scale::Log),
+        &[
+            Series {
+                name: "vertical table".into(),
+                points: worst_by_sigma.iter().map(|x| (x.0, x.1)).collect(),
+            },
+            Series {
+                name: "one-zone law".into(),
+                points: worst_by_sigma.iter().map(|x| (x.0, x.2)).collect(),
+            },
+        ],
     )?;
     Ok(())
 }
 
 fn disc_thermal(d: &Disc) -> model::disc::thermal::ThermalParams {
     // Same parameters the disc uses (irradiation and μ included).
-    let p = d.params();
-    model::disc::thermal::ThermalParams {
-        alpha: p.alpha,
-        m_star: p.m_star * model::units::M_SUN_G,
-        mu: p.mu,
-        t_background: p.t_background,
-        irradiation: p.irradiation.then(|| model::disc::thermal::Irradiation {
-            t_star: p.t_star,
-            r_star: p.r_star * model::units::R_SUN_CM,
-            flaring: 9.0 / 7.0,
-        }),
-    }
+    d.params().thermal_params()
 }
 
 fn evolution(opts: &BenchOptions) -> Result<()> {

@@ -205,7 +205,7 @@ fn extrapolate(f: &Finished, lifetime_expected: f64, target: f64) -> (f64, f64) 
 
 /// Two-sample KS statistic D = sup |F₁ − F₂| and its asymptotic p-value
 /// (`stats::ks_p_value` at the effective size n₁n₂/(n₁+n₂)).
-fn ks2(a: &[f64], b: &[f64]) -> (f64, f64) {
+pub(crate) fn ks2(a: &[f64], b: &[f64]) -> (f64, f64) {
     let mut a = a.to_vec();
     let mut b = b.to_vec();
     a.sort_by(f64::total_cmp);

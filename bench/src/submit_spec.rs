@@ -203,7 +203,7 @@ fn sampled(d: &SystemDraw) -> SampledIc {
         r_cutoff: d.r_cutoff,
         beta: d.beta,
         lifetime_target: d.lifetime,
-        wind_rate: d.wind_rate,
+        wind_rate: d.wind_sigma_dot,
         lifetime_expected: d.lifetime_expected,
         wind_clamp: serde_json::to_value(d.wind_clamp)
             .ok()

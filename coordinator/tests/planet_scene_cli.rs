@@ -16,7 +16,10 @@ fn dir() -> std::path::PathBuf {
 fn scene() -> String {
     include_str!("../../deploy/scenes/planet.toml")
         .replace("t_end = 2.0e7", "t_end = 2.0e5")
-        .replace("wind_rate = 1e-7", "wind_rate = 1e-7\nn_cells = 60")
+        .replace(
+            "wind_sigma_dot = 2.83e-7",
+            "wind_sigma_dot = 2.83e-7\nn_cells = 60",
+        )
 }
 
 #[test]

@@ -25,7 +25,8 @@ pub struct SampledIc {
     pub beta: f64,
     /// Sampled disc lifetime, yr.
     pub lifetime_target: f64,
-    /// M_sun/yr.
+    /// External wind Σ̇_wind beyond the wind radius, g cm⁻² yr⁻¹ (the draw's
+    /// `wind_sigma_dot`; the column keeps its schema-v3 name).
     pub wind_rate: f64,
     /// The calibration's lifetime at `wind_rate`, yr.
     pub lifetime_expected: f64,

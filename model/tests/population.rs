@@ -11,7 +11,8 @@ use model::population::stats::{
     chi_square, chi_square_p_value, ks_p_value, ks_statistic, normal_cdf,
 };
 use model::population::{
-    andrews, isolation_mass, sample_system, Population, PopulationSpec, SpecError, SystemDraw,
+    andrews, isolation_mass, sample_system, Population, PopulationSpec, SolidsPair, SpecError,
+    SystemDraw,
 };
 use model::scene::Scene;
 use model::units::{AU_CM, M_EARTH_MSUN, M_SUN_G};
@@ -62,9 +63,37 @@ fn metallicity_follows_the_truncated_normal() {
         "shifted target accepted: D = {d}"
     );
     for dr in draws() {
-        let want = s.metallicity.solar_dust_to_gas * 10f64.powf(dr.feh);
+        let want = s.metallicity.solids.solar_dust_to_gas() * 10f64.powf(dr.feh);
         assert!((dr.dust_to_gas / want - 1.0).abs() < 1e-14);
         assert_eq!(dr.disc.dust_to_gas, dr.dust_to_gas);
+    }
+}
+
+#[test]
+fn solids_use_one_consistent_pair() {
+    // Issue 17 item 6: the thesis pair by default (f_D/G,⊙ = 0.01, ×1 inside and ×4 outside
+    // the ice line), Lodders' 0.0149 with ×¼ / ×1 on request, never 0.0149 with ×1 / ×4.
+    let mut s = spec(4);
+    for (solids, dtg, inside, outside) in [
+        (SolidsPair::Thesis, 0.01, 1.0, 4.0),
+        (SolidsPair::Lodders, 0.0149, 0.25, 1.0),
+    ] {
+        s.metallicity.solids = solids;
+        let d = Population::new(&s).unwrap().sample(0).unwrap();
+        assert!((d.dust_to_gas / (dtg * 10f64.powf(d.feh)) - 1.0).abs() < 1e-14);
+        assert_eq!(
+            (d.disc.ice_factor_inside, d.disc.ice_factor_outside),
+            (inside, outside)
+        );
+        let disc = Disc::new(d.disc.clone()).unwrap();
+        let ice = disc.ice_line_initial().unwrap();
+        let p = disc.profile();
+        let i = p.r.iter().position(|&r| r > 0.5 * ice && r > 0.1).unwrap();
+        let got = p.sigma_s[i] / p.sigma_g[i];
+        assert!(
+            (got / (d.dust_to_gas * inside) - 1.0).abs() < 1e-12,
+            "{solids:?}: {got}"
+        );
     }
 }
 
@@ -198,7 +227,7 @@ fn wind_rates_invert_the_shipped_calibration() {
     for d in draws() {
         let k = pop.rows().iter().position(|&r| r == d.disc_row).unwrap();
         let c: &Curve = pop.curve(k);
-        assert_eq!(d.disc.wind_rate, d.wind_rate);
+        assert_eq!(d.disc.wind_sigma_dot, d.wind_sigma_dot);
         match d.wind_clamp {
             Clamp::None => {
                 inside += 1;
@@ -207,7 +236,7 @@ fn wind_rates_invert_the_shipped_calibration() {
             Clamp::Long => assert!(d.lifetime >= d.lifetime_expected),
             Clamp::Short => assert!(d.lifetime <= d.lifetime_expected),
         }
-        assert_eq!(c.lifetime_at(d.wind_rate), d.lifetime_expected);
+        assert_eq!(c.lifetime_at(d.wind_sigma_dot), d.lifetime_expected);
     }
     assert!(
         inside > N / 2,

@@ -2,6 +2,8 @@
 
 use super::sum;
 use super::thermal::ThermalTable;
+use super::vertical;
+use super::vertical_table::VerticalTable;
 use super::{viscous, Disc, Forcing, Taken, ThermalMode, DISPERSAL_MASS};
 use crate::units::{M_SUN_G, YEAR_S};
 
@@ -112,21 +114,50 @@ impl Disc {
     /// Recomputes the midplane temperature (and its Σ-slope) of every cell from its Σ.
     pub(super) fn update_thermal(&mut self) {
         let n = self.grid.len();
-        if self.params.thermal == ThermalMode::Table && self.table.is_none() {
-            self.table = Some(ThermalTable::build(
-                &self.thermal,
-                &self.grid.r,
-                self.params.table_per_decade,
-            ));
-        }
-        for i in 0..n {
-            let s = self.m_gas[i] / self.grid.area[i];
-            let (t, slope) = match self.table.as_ref().and_then(|tab| tab.t(i, s)) {
-                Some(x) => x,
-                None => self.thermal.solve_t_slope(self.grid.r[i], s),
-            };
-            self.t_mid[i] = t;
-            self.t_slope[i] = slope;
+        match self.params.thermal {
+            ThermalMode::OneZone => {
+                if self.table.is_none() {
+                    self.table = Some(ThermalTable::build(
+                        &self.thermal,
+                        &self.grid.r,
+                        self.params.table_per_decade,
+                    ));
+                }
+                let tab = self.table.as_ref().expect("built above");
+                for i in 0..n {
+                    let s = self.m_gas[i] / self.grid.area[i];
+                    let (t, slope) = tab
+                        .t(i, s)
+                        .unwrap_or_else(|| self.thermal.solve_t_slope(self.grid.r[i], s));
+                    self.t_mid[i] = t;
+                    self.t_slope[i] = slope;
+                }
+            }
+            ThermalMode::Table | ThermalMode::Direct => {
+                if self.vtable.is_none() {
+                    self.vtable =
+                        Some(VerticalTable::for_params(&self.thermal).at_cells(&self.grid.r));
+                }
+                let tab = self.vtable.as_ref().expect("built above");
+                let direct = self.params.thermal == ThermalMode::Direct;
+                for i in 0..n {
+                    let s = self.m_gas[i] / self.grid.area[i];
+                    let (mut t, mut slope) = tab.t(i, s);
+                    if direct && s > 0.0 {
+                        // The table value stands in where the solve fails (at the thin
+                        // limit and some regime jumps).
+                        let r = self.grid.r[i];
+                        let v = |x: f64| vertical::solve(&self.thermal, r, x).map(|v| v.t_c);
+                        if let (Some(a), Some(b)) = (v(s), v(1.01 * s)) {
+                            let ds = libm::log(b / a) / libm::log(1.01);
+                            t = a;
+                            slope = if ds.abs() < 5.0 { ds } else { 0.0 };
+                        }
+                    }
+                    self.t_mid[i] = t;
+                    self.t_slope[i] = slope;
+                }
+            }
         }
     }
 }

@@ -2,8 +2,10 @@
 //!
 //! - Gas: [E17 (2.8)] on a log grid, implicit TR-BDF2 in flux form ([`viscous`]), with sinks
 //!   for external and internal photo-evaporation ([`photoevap`]) and planet accretion.
-//! - Thermal structure: one-zone closure of Appendix A with Bell & Lin (1994) opacities
-//!   ([`thermal`], [`opacity`]), looked up in a pre-computed (r, Σ) table or solved directly.
+//! - Thermal structure: the vertical structure of Appendix A with Bell & Lin (1994)
+//!   opacities ([`vertical`], [`opacity`]), looked up in a shipped (r, Σ) table
+//!   ([`vertical_table`]) or solved directly; the one-zone closure ([`thermal`]) stays as
+//!   an option.
 //! - Solids: Σ_s from (3.3)–(3.4), RMS e and i of the planetesimals from (3.5)–(3.6)
 //!   ([`solids`]).
 //! - Mass bookkeeping with compensated sums: star, photo-evaporation, planets, outer edge
@@ -30,10 +32,12 @@ mod random_velocities;
 mod sinks;
 pub mod solids;
 mod state;
+pub mod steffen;
 pub mod sum;
 pub mod thermal;
 mod validate;
 pub mod vertical;
+pub mod vertical_table;
 pub mod viscous;
 
 pub use budget::{MassBudget, SolidsBudget};

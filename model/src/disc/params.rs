@@ -10,12 +10,15 @@ pub const R0_AU: f64 = 5.2;
 
 /// How midplane temperatures are obtained during the evolution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum ThermalMode {
-    /// Pre-computed (r, Σ) table at the cell centres, interpolated in ln Σ (thesis method).
+    /// The vertical structure of [E17 App. A] tabulated in (r, Σ) and interpolated
+    /// (the thesis' method; decision DI26).
     Table,
-    /// Root solve in every cell at every step.
+    /// The vertical structure solved in every cell at every step (slow: for checks).
     Direct,
+    /// The one-zone closure (decision DI8), tabulated at the cell centres (DI13).
+    OneZone,
 }
 
 /// Disc parameters. Units are given per field.
@@ -37,7 +40,7 @@ pub struct DiscParams {
     pub n_cells: usize,
     /// Viscosity parameter α_vis.
     pub alpha: f64,
-    /// Dust-to-gas ratio f_D/G of (3.3).
+    /// Dust-to-gas ratio f_D/G of (3.3) (thesis pair: 0.01 with ×1 / ×4, decision DI30).
     pub dust_to_gas: f64,
     /// Solids enhancement f_R/I inside the ice line, (3.4).
     pub ice_factor_inside: f64,
@@ -45,8 +48,9 @@ pub struct DiscParams {
     pub ice_factor_outside: f64,
     /// Water condensation temperature for the ice line, K.
     pub t_ice: f64,
-    /// Total external photo-evaporation rate Ṁ_wind, M_sun/yr.
-    pub wind_rate: f64,
+    /// External photo-evaporation Σ̇_wind per unit area beyond `wind_radius`,
+    /// g cm⁻² yr⁻¹ (decision DI28).
+    pub wind_sigma_dot: f64,
     /// Radius beyond which the external wind acts (gravitational radius R_g), AU.
     pub wind_radius: f64,
     /// Ionising photon rate of the star for internal EUV photo-evaporation, s⁻¹ (0 = off).
@@ -63,7 +67,7 @@ pub struct DiscParams {
     pub t_background: f64,
     /// Thermal-structure method.
     pub thermal: ThermalMode,
-    /// Table nodes per decade in Σ (for [`ThermalMode::Table`]).
+    /// One-zone table nodes per decade in Σ (for [`ThermalMode::OneZone`]).
     pub table_per_decade: usize,
     /// Largest time step, yr.
     pub dt_max: f64,
@@ -87,11 +91,11 @@ impl Default for DiscParams {
             r_out: 1000.0,
             n_cells: 200,
             alpha: 2e-3,
-            dust_to_gas: 0.0149,
+            dust_to_gas: 0.01,
             ice_factor_inside: 1.0,
             ice_factor_outside: 4.0,
             t_ice: 160.0,
-            wind_rate: 1e-7,
+            wind_sigma_dot: 2.83e-7,
             wind_radius: 5.0,
             euv_photon_rate: 0.0,
             irradiation: true,
@@ -126,7 +130,8 @@ impl DiscParams {
             * libm::exp(-libm::pow(r_au / self.r_cutoff, 2.0 - self.beta))
     }
 
-    pub(super) fn thermal_params(&self) -> ThermalParams {
+    /// The thermal-structure parameters of this disc (cgs).
+    pub fn thermal_params(&self) -> ThermalParams {
         ThermalParams {
             alpha: self.alpha,
             m_star: self.m_star * M_SUN_G,

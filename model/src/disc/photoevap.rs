@@ -1,10 +1,9 @@
 //! Photo-evaporation sink rates per cell, g cm⁻² s⁻¹ (cgs).
 //!
-//! External (FUV) wind: the thesis-era Bern form (Mordasini et al. (2009)): a rate per unit
-//! area that is uniform between the gravitational radius R_g and the outer grid edge,
-//! normalised so that the total demand is exactly Ṁ_wind. Where the gas is thinner than
-//! the wind demand the sink takes only what is there, so the realised rate falls below
-//! Ṁ_wind late in the disc's life.
+//! External (FUV) wind: Σ̇_wind [E17 (2.8)], a rate per unit area that is uniform beyond
+//! the gravitational radius R_g (decision DI28). It is stated per unit area, not as a total
+//! spread over the grid, so its meaning does not depend on the grid's outer edge; where the
+//! gas is thinner than the demand the sink takes only what is there.
 //!
 //! Internal (EUV): Alexander & Armitage (2007) fit to Font et al. (2004) for a primordial
 //! disc (decision DI16), off unless an ionising photon rate is given.
@@ -13,18 +12,18 @@ use super::grid::Grid;
 use crate::units::{G_CGS, M_H_CGS};
 use std::f64::consts::PI;
 
-/// External-wind rate per cell (g cm⁻² s⁻¹): total `mdot` (g s⁻¹) spread uniformly per
-/// unit area over r ≥ `r_g` (cm) up to the outer edge; the cell holding r_g gets its
-/// overlapping fraction. Zero everywhere if r_g is beyond the grid.
-pub fn external_wind(grid: &Grid, mdot: f64, r_g: f64) -> Vec<f64> {
+/// External-wind rate per cell (g cm⁻² s⁻¹): `sigma_dot` (g cm⁻² s⁻¹) over r ≥ `r_g` (cm);
+/// the cell holding r_g gets its overlapping fraction. Zero everywhere if r_g is beyond the
+/// grid.
+pub fn external_wind(grid: &Grid, sigma_dot: f64, r_g: f64) -> Vec<f64> {
     let n = grid.len();
     let mut out = vec![0.0; n];
     let r_out = grid.edges[n];
-    if r_g >= r_out || mdot <= 0.0 {
+    if r_g >= r_out || sigma_dot <= 0.0 {
         return out;
     }
     let lo = r_g.max(grid.edges[0]);
-    let per_area = mdot / (PI * (r_out * r_out - lo * lo));
+    let per_area = sigma_dot;
     for (i, f) in grid.overlap(lo, r_out) {
         out[i] = per_area * f;
     }
@@ -65,13 +64,22 @@ mod tests {
     use crate::units::{AU_CM, M_SUN_G, YEAR_S};
 
     #[test]
-    fn wind_demand_integrates_to_the_total_rate() {
-        let g = Grid::log(0.1 * AU_CM, 1000.0 * AU_CM, 200);
-        let mdot = 1e-7 * M_SUN_G / YEAR_S;
-        let w = external_wind(&g, mdot, 5.0 * AU_CM);
-        let tot: f64 = w.iter().zip(&g.area).map(|(a, b)| a * b).sum();
-        assert!((tot / mdot - 1.0).abs() < 1e-12);
-        assert_eq!(w[g.cell_of(4.0 * AU_CM).unwrap()], 0.0);
+    fn wind_demand_is_the_stated_rate_per_area_whatever_the_outer_edge() {
+        // Σ̇_wind per unit area beyond R_g: the demand of an annulus is Σ̇ π (r₂² − r₁²) on
+        // any grid (the old total-rate form spread a fixed Ṁ over the grid's extent).
+        let sd = 1e-6 / YEAR_S;
+        for r_out in [100.0, 1000.0] {
+            let g = Grid::log(0.1 * AU_CM, r_out * AU_CM, 200);
+            let w = external_wind(&g, sd, 5.0 * AU_CM);
+            let tot: f64 = w.iter().zip(&g.area).map(|(a, b)| a * b).sum();
+            let want = sd * PI * ((r_out * AU_CM).powi(2) - (5.0 * AU_CM).powi(2));
+            assert!(
+                (tot / want - 1.0).abs() < 1e-12,
+                "r_out {r_out}: {tot} vs {want}"
+            );
+            assert_eq!(w[g.cell_of(4.0 * AU_CM).unwrap()], 0.0);
+            assert_eq!(w[g.cell_of(50.0 * AU_CM).unwrap()], sd);
+        }
     }
 
     #[test]

@@ -4,8 +4,9 @@ use super::grid::Grid;
 use super::solids::PlanetesimalParams;
 use super::sum::{self, Neumaier};
 use super::thermal::{ThermalParams, ThermalTable};
+use super::vertical_table::CellTable;
 use super::{photoevap, viscous, DiscParams};
-use crate::units::{AU_CM, M_SUN_G, YEAR_S};
+use crate::units::{AU_CM, YEAR_S};
 use crate::validation::Invalid;
 use serde::{Deserialize, Serialize};
 
@@ -51,8 +52,13 @@ pub struct Disc {
     pub(super) dt_next: f64,
     pub(super) steps: u64,
     pub(super) fallbacks: u64,
+    /// One-zone table at the cell centres ([`ThermalMode::OneZone`]), built on first use.
     #[serde(skip)]
     pub(super) table: Option<ThermalTable>,
+    /// Vertical-structure table at the cell centres ([`ThermalMode::Table`] and the
+    /// fallback of `Direct`), built on first use.
+    #[serde(skip)]
+    pub(super) vtable: Option<CellTable>,
     #[serde(skip)]
     pub(super) ws: viscous::Workspace,
 }
@@ -75,7 +81,7 @@ impl Disc {
         };
         let wind = photoevap::external_wind(
             &grid,
-            params.wind_rate * M_SUN_G / YEAR_S,
+            params.wind_sigma_dot / YEAR_S,
             params.wind_radius * AU_CM,
         );
         let euv = photoevap::internal_euv(&grid, thermal.m_star, params.euv_photon_rate);
@@ -111,6 +117,7 @@ impl Disc {
             steps: 0,
             fallbacks: 0,
             table: None,
+            vtable: None,
             ws: viscous::Workspace::default(),
         };
         d.initial_gas = sum::sum(&d.m_gas);

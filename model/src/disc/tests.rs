@@ -78,7 +78,7 @@ fn all_sinks() -> Forcing {
 fn mass_budget_closes_with_all_sinks_active() {
     let p = DiscParams {
         euv_photon_rate: 1e41,
-        wind_rate: 1e-7,
+        wind_sigma_dot: 2.83e-7,
         ..DiscParams::default()
     };
     let mut d = Disc::new(p).unwrap();
@@ -104,7 +104,7 @@ fn mass_budget_closes_with_all_sinks_active() {
 #[test]
 fn stress_drained_disc_stays_non_negative_and_reports_a_lifetime() {
     let p = DiscParams {
-        wind_rate: 1e-5,
+        wind_sigma_dot: 2.83e-5,
         euv_photon_rate: 1e43,
         ..DiscParams::default()
     };
@@ -181,10 +181,10 @@ fn mmsn_midplane_temperature_and_ice_line_are_plausible() {
 
 #[test]
 fn thesis_disc_lives_a_few_myr() {
-    // α = 2e-3 (thesis) and Ṁ_wind = 1e-6 M_sun/yr, the order of the NGPPS wind rates
-    // (Emsenhuber et al. (2021)); decision DI15 records the lifetime at 1e-7 too.
+    // α = 2e-3 (thesis) and Σ̇_wind = 2.83e-6 g cm⁻² yr⁻¹ beyond 5 AU (1e-6 M_sun/yr over
+    // 5–1000 AU, the order of the NGPPS wind rates, Emsenhuber et al. (2021)).
     let p = DiscParams {
-        wind_rate: 1e-6,
+        wind_sigma_dot: 2.83e-6,
         ..DiscParams::default()
     };
     let mut d = Disc::new(p).unwrap();
@@ -213,27 +213,79 @@ fn restart_from_serialised_state_is_bit_identical() {
 
 #[test]
 fn direct_and_table_thermal_modes_agree() {
+    // A few steps only: direct mode solves the vertical structure in every cell.
     let mut a = Disc::new(DiscParams::default()).unwrap();
     let mut b = Disc::new(DiscParams {
         thermal: ThermalMode::Direct,
         ..DiscParams::default()
     })
     .unwrap();
-    a.advance(1e5, &Forcing::default());
-    b.advance(1e5, &Forcing::default());
+    a.advance(5.0, &Forcing::default());
+    b.advance(5.0, &Forcing::default());
     let (pa, pb) = (a.profile(), b.profile());
-    let (mut worst, mut mean): (f64, f64) = (0.0, 0.0);
-    for i in 0..pa.r.len() {
-        let e = (pa.t_mid[i] / pb.t_mid[i] - 1.0).abs();
-        worst = worst.max(e);
-        mean += e / pa.r.len() as f64;
-    }
-    // Default 12 nodes per decade: first-order error at opacity kinks, ≲ 1e-3 elsewhere.
-    assert!(
-        worst < 0.08 && mean < 5e-3,
-        "T mismatch max {worst} mean {mean}"
-    );
+    let mut errs: Vec<f64> = (0..pa.r.len())
+        .map(|i| (pa.t_mid[i] / pb.t_mid[i] - 1.0).abs())
+        .collect();
+    errs.sort_by(f64::total_cmp);
+    // Away from the opacity-regime jumps (a few cells) the table is within 2 % (DI27).
+    let p90 = errs[errs.len() * 9 / 10];
+    assert!(p90 < 0.02, "90th percentile T mismatch {p90}");
     assert!((a.gas_mass() / b.gas_mass() - 1.0).abs() < 1e-3);
+}
+
+#[test]
+fn evolution_uses_the_vertical_structure_of_appendix_a() {
+    // Issue 17 item 9: the evolving disc's T_mid is that of the vertical structure
+    // (A.1)–(A.8) at each cell's Σ, not the one-zone closure (10–85 % off near τ ≈ 1).
+    let mut d = Disc::new(DiscParams::default()).unwrap();
+    d.advance(1e5, &Forcing::default());
+    let p = d.profile();
+    let tp = d.params().thermal_params();
+    for r_au in [0.3, 1.0, 3.0, 10.0, 30.0] {
+        let i = d.grid.cell_of(r_au * AU_CM).unwrap();
+        let v = super::vertical::solve(&tp, d.grid.r[i], p.sigma_g[i]).unwrap();
+        let rel = p.t_mid[i] / v.t_c - 1.0;
+        println!(
+            "r = {:.3} AU Σ = {:.4e}: evolution {:.2} K, vertical {:.2} K",
+            p.r[i], p.sigma_g[i], p.t_mid[i], v.t_c
+        );
+        assert!(
+            rel.abs() < 0.02,
+            "r = {r_au} AU: {} vs {} K",
+            p.t_mid[i],
+            v.t_c
+        );
+    }
+}
+
+#[test]
+fn one_zone_mode_keeps_the_closure() {
+    let d = Disc::new(DiscParams {
+        thermal: ThermalMode::OneZone,
+        ..DiscParams::default()
+    })
+    .unwrap();
+    let p = d.profile();
+    let i = d.grid.cell_of(AU_CM).unwrap();
+    let t1 = d.thermal.solve_t(d.grid.r[i], p.sigma_g[i]);
+    assert!(
+        (p.t_mid[i] / t1 - 1.0).abs() < 0.05,
+        "{} vs {t1}",
+        p.t_mid[i]
+    );
+}
+
+#[test]
+fn default_solids_are_the_thesis_pair() {
+    // Issue 17 item 6: f_D/G = 0.01 with ×1 inside and ×4 outside the ice line [E17 (3.3)–(3.4)].
+    let d = Disc::new(DiscParams::default()).unwrap();
+    let ice = d.ice_line_initial().unwrap();
+    let p = d.profile();
+    for (i, &r) in p.r.iter().enumerate() {
+        let want = if r < ice { 0.01 } else { 0.04 };
+        let got = p.sigma_s[i] / p.sigma_g[i];
+        assert!((got / want - 1.0).abs() < 1e-12, "r = {r} AU: {got}");
+    }
 }
 
 #[test]

@@ -92,7 +92,7 @@ impl ThermalParams {
 
     /// T_irr⁴ of (A.8) at r (cm) for aspect ratio h = H/r, K⁴ (0 without irradiation).
     #[inline]
-    fn t_irr4(&self, r: f64, h: f64) -> f64 {
+    pub(crate) fn t_irr4(&self, r: f64, h: f64) -> f64 {
         match &self.irradiation {
             None => 0.0,
             Some(ir) => {

@@ -75,10 +75,10 @@ impl DiscParams {
             "[50, 300] K",
         )?;
         check(
-            "disc.wind_rate",
-            p.wind_rate,
-            p.wind_rate >= 0.0 && p.wind_rate <= 1e-4,
-            "[0, 1e-4] M_sun/yr",
+            "disc.wind_sigma_dot",
+            p.wind_sigma_dot,
+            p.wind_sigma_dot >= 0.0 && p.wind_sigma_dot <= 10.0,
+            "[0, 10] g cm^-2 yr^-1",
         )?;
         check(
             "disc.wind_radius",

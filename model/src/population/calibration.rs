@@ -1,12 +1,13 @@
 //! Disc lifetime ↔ external-wind calibration with this project's own disc
 //! (`model/data/lifetime_wind.csv`, written by `popsynth bench population --calibrate`).
 //!
-//! The grid holds, for every Andrews disc, disc-only runs at a ladder of wind rates Ṁ_wind
-//! and the measured [`Disc::lifetime`]. Per disc, ln τ is interpolated linearly in ln Ṁ
-//! between grid nodes, and the sampler inverts that interpolant; outside the grid it clamps
-//! to the end nodes (see [`Curve::wind_for`]). The global power-law fit of the Bern form
-//! (decision DI15), τ = τ₀ (Σ₀/100 g cm⁻²)^a (Ṁ/1e-7 M_sun yr⁻¹)^b, is fitted to the same
-//! data ([`power_law_fit`]) and shipped in the file header for comparison.
+//! The grid holds, for every Andrews disc, disc-only runs at a ladder of wind rates
+//! Σ̇_wind (g cm⁻² yr⁻¹ beyond the population's wind radius, internal EUV on as in the
+//! population) and the measured [`Disc::lifetime`]. Per disc, ln τ is interpolated
+//! linearly in ln Σ̇ between grid nodes, and the sampler inverts that interpolant; outside
+//! the grid it clamps to the end nodes (see [`Curve::wind_for`]). A global power law of
+//! the Bern form, τ = τ₀ (Σ₀/100 g cm⁻²)^a (Σ̇/[`WIND_REF`])^b, is fitted to the same data
+//! ([`power_law_fit`]) and shipped in the file header for comparison.
 
 use crate::disc::{Disc, DiscParams, Forcing, Taken};
 use serde::{Deserialize, Serialize};
@@ -15,11 +16,15 @@ use std::sync::OnceLock;
 /// End time of every calibration run, yr: twice the 15 Myr lifetime cap.
 pub const CALIBRATION_T_END: f64 = 3.0e7;
 
-/// Wind rates of the calibration grid, M_sun/yr (half-decade steps; the disc accepts up to
-/// 1e-4).
-pub const WIND_GRID: [f64; 11] = [
-    1e-9, 3e-9, 1e-8, 3e-8, 1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4,
+/// Wind rates Σ̇_wind of the calibration grid, g cm⁻² yr⁻¹ (half-decade steps, decision
+/// P14; the disc accepts up to 10).
+pub const WIND_GRID: [f64; 19] = [
+    1e-9, 3e-9, 1e-8, 3e-8, 1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2,
+    1e-1, 3e-1, 1.0,
 ];
+
+/// Reference Σ̇_wind of the power-law fit, g cm⁻² yr⁻¹.
+pub const WIND_REF: f64 = 1e-5;
 
 /// Evolves a disc alone (no planets) until it disperses or `t_end` (yr); returns the
 /// lifetime in yr (None if it has not dispersed by `t_end`) and the number of steps.
@@ -52,14 +57,19 @@ pub struct GridPoint {
     pub alpha: f64,
     /// Stellar mass, M_sun.
     pub m_star: f64,
-    /// External wind rate, M_sun/yr.
-    pub wind_rate: f64,
+    /// Radius beyond which the wind acts, AU.
+    pub wind_radius: f64,
+    /// Internal EUV ionising photon rate, s⁻¹.
+    pub euv_photon_rate: f64,
+    /// External wind Σ̇_wind, g cm⁻² yr⁻¹.
+    pub wind_sigma_dot: f64,
     /// Measured lifetime, yr (None: not dispersed by [`CALIBRATION_T_END`]).
     pub lifetime: Option<f64>,
 }
 
 /// CSV header of the grid file.
-pub const HEADER: &str = "row,name,mass,sigma0,r_cutoff,beta,r_in,alpha,m_star,wind_rate,lifetime";
+pub const HEADER: &str = "row,name,mass,sigma0,r_cutoff,beta,r_in,alpha,m_star,wind_radius,\
+                          euv_photon_rate,wind_sigma_dot,lifetime";
 
 impl GridPoint {
     /// The CSV fields (lifetime empty when not dispersed); floats in shortest round-trip form.
@@ -74,7 +84,9 @@ impl GridPoint {
             format!("{:?}", self.r_in),
             format!("{:?}", self.alpha),
             format!("{:?}", self.m_star),
-            format!("{:?}", self.wind_rate),
+            format!("{:?}", self.wind_radius),
+            format!("{:?}", self.euv_photon_rate),
+            format!("{:?}", self.wind_sigma_dot),
             self.lifetime.map(|t| format!("{t:?}")).unwrap_or_default(),
         ]
     }
@@ -93,9 +105,9 @@ pub fn parse(text: &str) -> Result<Vec<GridPoint>, String> {
     let mut out = Vec::new();
     for (k, line) in lines.enumerate() {
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 11 {
+        if f.len() != 13 {
             return Err(format!(
-                "lifetime_wind row {k}: {} fields, want 11",
+                "lifetime_wind row {k}: {} fields, want 13",
                 f.len()
             ));
         }
@@ -115,11 +127,13 @@ pub fn parse(text: &str) -> Result<Vec<GridPoint>, String> {
             r_in: num(6)?,
             alpha: num(7)?,
             m_star: num(8)?,
-            wind_rate: num(9)?,
-            lifetime: if f[10].is_empty() {
+            wind_radius: num(9)?,
+            euv_photon_rate: num(10)?,
+            wind_sigma_dot: num(11)?,
+            lifetime: if f[12].is_empty() {
                 None
             } else {
-                Some(num(10)?)
+                Some(num(12)?)
             },
         });
     }
@@ -135,11 +149,11 @@ pub fn shipped() -> &'static [GridPoint] {
     G.get_or_init(|| parse(SHIPPED).expect("model/data/lifetime_wind.csv parses"))
 }
 
-/// Lifetime against wind rate for one disc: nodes in increasing Ṁ with strictly
+/// Lifetime against wind rate for one disc: nodes in increasing Σ̇_wind with strictly
 /// decreasing τ.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Curve {
-    /// Ṁ_wind at the nodes, M_sun/yr, increasing.
+    /// Σ̇_wind at the nodes, g cm⁻² yr⁻¹, increasing.
     pub wind: Vec<f64>,
     /// τ at the nodes, yr, strictly decreasing.
     pub lifetime: Vec<f64>,
@@ -165,7 +179,7 @@ impl Curve {
     pub fn from_points<'a>(points: impl IntoIterator<Item = &'a GridPoint>) -> Option<Curve> {
         let mut p: Vec<(f64, f64)> = points
             .into_iter()
-            .filter_map(|g| g.lifetime.map(|t| (g.wind_rate, t)))
+            .filter_map(|g| g.lifetime.map(|t| (g.wind_sigma_dot, t)))
             .filter(|&(w, t)| w > 0.0 && t > 0.0)
             .collect();
         p.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -185,7 +199,7 @@ impl Curve {
         (c.wind.len() >= 2).then_some(c)
     }
 
-    /// Lifetime (yr) the grid predicts at wind rate `wind` (M_sun/yr), interpolating
+    /// Lifetime (yr) the grid predicts at wind rate `wind` (g cm⁻² yr⁻¹), interpolating
     /// ln τ linearly in ln Ṁ and clamping to the end nodes outside them.
     pub fn lifetime_at(&self, wind: f64) -> f64 {
         let n = self.wind.len();
@@ -201,7 +215,7 @@ impl Curve {
         libm::exp(ln(self.lifetime[j]) + s * (ln(self.lifetime[j + 1]) - ln(self.lifetime[j])))
     }
 
-    /// Wind rate (M_sun/yr) giving lifetime `tau` (yr): the inverse of
+    /// Wind rate (g cm⁻² yr⁻¹) giving lifetime `tau` (yr): the inverse of
     /// [`Curve::lifetime_at`] inside the grid; outside it, the end node exactly (weakest
     /// wind for lifetimes longer than the grid reaches, strongest for shorter ones) and
     /// which end.
@@ -224,14 +238,14 @@ impl Curve {
     }
 }
 
-/// Least-squares fit of ln τ = ln τ₀ + a ln(Σ₀/100) + b ln(Ṁ/1e-7) (the Bern form).
+/// Least-squares fit of ln τ = ln τ₀ + a ln(Σ₀/100) + b ln(Σ̇/[`WIND_REF`]) (the Bern form).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PowerLawFit {
     /// τ₀, yr.
     pub tau0: f64,
     /// Exponent of Σ₀/100 g cm⁻².
     pub a: f64,
-    /// Exponent of Ṁ_wind/1e-7 M_sun yr⁻¹.
+    /// Exponent of Σ̇_wind/[`WIND_REF`].
     pub b: f64,
     /// RMS residual of log₁₀ τ, dex.
     pub rms_dex: f64,
@@ -246,7 +260,11 @@ pub fn power_law_fit(curves: &[(f64, &Curve)]) -> Option<PowerLawFit> {
     let mut pts = Vec::new();
     for (s0, c) in curves {
         for (w, t) in c.wind.iter().zip(&c.lifetime) {
-            pts.push((libm::log(s0 / 100.0), libm::log(w / 1e-7), libm::log(*t)));
+            pts.push((
+                libm::log(s0 / 100.0),
+                libm::log(w / WIND_REF),
+                libm::log(*t),
+            ));
         }
     }
     if pts.len() < 4 {
@@ -320,7 +338,9 @@ mod tests {
             r_in: 0.1,
             alpha: 2e-3,
             m_star: 1.0,
-            wind_rate: w,
+            wind_radius: 1.0,
+            euv_photon_rate: 1e41,
+            wind_sigma_dot: w,
             lifetime: t,
         }
     }
@@ -351,7 +371,7 @@ mod tests {
 
     #[test]
     fn power_law_fit_recovers_exact_exponents() {
-        let law = |s0: f64, w: f64| 1.78e6 * (s0 / 100.0).powf(0.4) * (w / 1e-7).powf(-2.5);
+        let law = |s0: f64, w: f64| 1.78e6 * (s0 / 100.0).powf(0.4) * (w / WIND_REF).powf(-2.5);
         let mut curves = Vec::new();
         for s0 in [20.0, 100.0, 400.0] {
             let pts: Vec<GridPoint> = [1e-8, 1e-7, 1e-6]

@@ -81,6 +81,10 @@ pub struct DiscSpec {
     pub r_in: f64,
     /// Also draw the three transition discs of the table (SR 21, WSB 60, DoAr 44).
     pub transition_discs: bool,
+    /// Radius beyond which the external wind acts, AU (1, decision P13).
+    pub wind_radius: f64,
+    /// Ionising photon rate for internal EUV photo-evaporation, s⁻¹ (1e41, decision P12).
+    pub euv_photon_rate: f64,
 }
 
 impl Default for DiscSpec {
@@ -89,11 +93,43 @@ impl Default for DiscSpec {
             alpha: 2e-3,
             r_in: 0.1,
             transition_discs: true,
+            wind_radius: 1.0,
+            euv_photon_rate: 1e41,
         }
     }
 }
 
-/// [Fe/H] ~ N(mean, sigma) truncated to [min, max]; f_D/G = solar_dust_to_gas · 10^[Fe/H].
+/// Which consistent pair of solar dust-to-gas ratio and ice-line factors f_R/I of
+/// [E17 (3.3)–(3.4)] a population uses (decision DI30).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SolidsPair {
+    /// The thesis: f_D/G,⊙ = 0.01, ×1 inside and ×4 outside the ice line.
+    Thesis,
+    /// Lodders (2003): the total metal fraction 0.0149, ×¼ inside and ×1 outside.
+    Lodders,
+}
+
+impl SolidsPair {
+    /// f_D/G at [Fe/H] = 0.
+    pub fn solar_dust_to_gas(self) -> f64 {
+        match self {
+            SolidsPair::Thesis => 0.01,
+            SolidsPair::Lodders => 0.0149,
+        }
+    }
+
+    /// f_R/I inside and outside the ice line.
+    pub fn ice_factors(self) -> (f64, f64) {
+        match self {
+            SolidsPair::Thesis => (1.0, 4.0),
+            SolidsPair::Lodders => (0.25, 1.0),
+        }
+    }
+}
+
+/// [Fe/H] ~ N(mean, sigma) truncated to [min, max]; f_D/G = f_D/G,⊙ · 10^[Fe/H] with the
+/// solar value of the `solids` pair.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MetallicitySpec {
@@ -105,8 +141,8 @@ pub struct MetallicitySpec {
     pub min: f64,
     /// Upper truncation, dex (0.7).
     pub max: f64,
-    /// Solar dust-to-gas ratio (0.0149, Lodders 2003, the disc module's default).
-    pub solar_dust_to_gas: f64,
+    /// Solar dust-to-gas ratio and ice-line factors ("thesis" or "lodders").
+    pub solids: SolidsPair,
 }
 
 impl Default for MetallicitySpec {
@@ -116,7 +152,7 @@ impl Default for MetallicitySpec {
             sigma: 0.22,
             min: -0.8,
             max: 0.7,
-            solar_dust_to_gas: 0.0149,
+            solids: SolidsPair::Thesis,
         }
     }
 }
@@ -315,6 +351,18 @@ impl PopulationSpec {
         pinned("star.mass", self.star.mass, cal_mstar, " M_sun")?;
         pinned("disc.alpha", self.disc.alpha, cal_alpha, "")?;
         pinned("disc.r_in", self.disc.r_in, cal_rin, " AU")?;
+        pinned(
+            "disc.wind_radius",
+            self.disc.wind_radius,
+            cal_at(|g| g.wind_radius),
+            " AU",
+        )?;
+        pinned(
+            "disc.euv_photon_rate",
+            self.disc.euv_photon_rate,
+            cal_at(|g| g.euv_photon_rate),
+            " s^-1",
+        )?;
 
         let m = &self.metallicity;
         check(
@@ -342,11 +390,12 @@ impl PopulationSpec {
             m.mean >= m.min && m.mean <= m.max,
             "[metallicity.min, metallicity.max] dex",
         )?;
+        let top = m.solids.solar_dust_to_gas() * libm::pow(10.0, m.max);
         check(
-            "metallicity.solar_dust_to_gas",
-            m.solar_dust_to_gas,
-            m.solar_dust_to_gas > 0.0 && m.solar_dust_to_gas * libm::pow(10.0, m.max) <= 0.2,
-            "(0, 0.2 / 10^metallicity.max] (the disc allows dust_to_gas ≤ 0.2)",
+            "metallicity.max",
+            m.max,
+            top <= 0.2,
+            "dust_to_gas at metallicity.max ≤ 0.2 (the disc's limit)",
         )?;
         let l = &self.lifetime;
         check(
@@ -500,9 +549,9 @@ pub struct SystemDraw {
     pub beta: f64,
     /// Sampled (target) disc lifetime, yr.
     pub lifetime: f64,
-    /// External wind rate from the calibration, M_sun/yr.
-    pub wind_rate: f64,
-    /// Lifetime the calibration predicts at `wind_rate`, yr (differs from `lifetime` when
+    /// External wind Σ̇_wind beyond the wind radius from the calibration, g cm⁻² yr⁻¹.
+    pub wind_sigma_dot: f64,
+    /// Lifetime the calibration predicts at `wind_sigma_dot`, yr (differs from `lifetime` when
     /// clamped).
     pub lifetime_expected: f64,
     /// Whether the target lifetime lay outside the calibration grid.
@@ -519,13 +568,14 @@ pub struct SystemDraw {
 const DTG_REF: f64 = 0.01;
 
 /// Disc parameters of one table row with the population's fixed values; the rest are the
-/// disc defaults (decisions DI1–DI23). The calibration runs use the same.
+/// disc defaults (decisions DI1–DI39). The calibration runs use the same.
 pub fn disc_params(
     row: &AndrewsDisc,
     spec: &PopulationSpec,
     dust_to_gas: f64,
-    wind_rate: f64,
+    wind_sigma_dot: f64,
 ) -> DiscParams {
+    let (inside, outside) = spec.metallicity.solids.ice_factors();
     DiscParams {
         m_star: spec.star.mass,
         mass: row.mass,
@@ -534,7 +584,11 @@ pub fn disc_params(
         r_in: spec.disc.r_in,
         alpha: spec.disc.alpha,
         dust_to_gas,
-        wind_rate,
+        ice_factor_inside: inside,
+        ice_factor_outside: outside,
+        wind_sigma_dot,
+        wind_radius: spec.disc.wind_radius,
+        euv_photon_rate: spec.disc.euv_photon_rate,
         ..DiscParams::default()
     }
 }
@@ -616,7 +670,7 @@ impl Population {
                 break z;
             }
         };
-        let dust_to_gas = m.solar_dust_to_gas * libm::pow(10.0, feh);
+        let dust_to_gas = m.solids.solar_dust_to_gas() * libm::pow(10.0, feh);
         let k = ((rng.uniform() * self.rows.len() as f64) as usize).min(self.rows.len() - 1);
         let row = &andrews::table()[self.rows[k]];
         let lifetime = loop {
@@ -625,8 +679,8 @@ impl Population {
                 break t;
             }
         };
-        let (wind_rate, wind_clamp) = self.curves[k].wind_for(lifetime);
-        let disc = disc_params(row, s, dust_to_gas, wind_rate);
+        let (wind_sigma_dot, wind_clamp) = self.curves[k].wind_for(lifetime);
+        let disc = disc_params(row, s, dust_to_gas, wind_sigma_dot);
 
         let e = &s.embryos;
         let m_emb = e.mass * M_EARTH_MSUN;
@@ -683,8 +737,8 @@ impl Population {
             r_cutoff: row.r_c,
             beta: row.gamma,
             lifetime,
-            wind_rate,
-            lifetime_expected: self.curves[k].lifetime_at(wind_rate),
+            wind_sigma_dot,
+            lifetime_expected: self.curves[k].lifetime_at(wind_sigma_dot),
             wind_clamp,
             disc,
             embryos,

@@ -10,7 +10,7 @@ fn table(pairs: impl IntoIterator<Item = (&'static str, Value)>) -> Table {
 }
 
 /// The `kind = "formation"` scene table of `draw` under `spec`: the star, the sampled disc
-/// (profile, dust-to-gas ratio, wind rate), the embryos (masses in M⊕, angles in degrees)
+/// (profile, dust-to-gas ratio and ice-line factors, wind and EUV), the embryos (masses in M⊕, angles in degrees)
 /// and the run settings of the spec. The spec's `[solids]`, `[nbody]`, `[steps]` and `[sph]`
 /// override tables are copied as given; the scene parser validates them.
 pub fn formation_table(spec: &PopulationSpec, draw: &SystemDraw) -> Table {
@@ -19,7 +19,10 @@ pub fn formation_table(spec: &PopulationSpec, draw: &SystemDraw) -> Table {
         ("kind", Value::from("formation")),
         (
             "star",
-            Value::Table(table([("mass", Value::from(d.m_star))])),
+            Value::Table(table([
+                ("mass", Value::from(d.m_star)),
+                ("euv_photon_rate", Value::from(d.euv_photon_rate)),
+            ])),
         ),
         (
             "disc",
@@ -30,7 +33,10 @@ pub fn formation_table(spec: &PopulationSpec, draw: &SystemDraw) -> Table {
                 ("r_in", Value::from(d.r_in)),
                 ("alpha", Value::from(d.alpha)),
                 ("dust_to_gas", Value::from(d.dust_to_gas)),
-                ("wind_rate", Value::from(d.wind_rate)),
+                ("ice_factor_inside", Value::from(d.ice_factor_inside)),
+                ("ice_factor_outside", Value::from(d.ice_factor_outside)),
+                ("wind_sigma_dot", Value::from(d.wind_sigma_dot)),
+                ("wind_radius", Value::from(d.wind_radius)),
             ])),
         ),
     ]);

@@ -10,15 +10,15 @@
 //! beta = 0.9               # power-law index of (3.1)
 //! r_in = 0.1               # AU
 //! alpha = 2e-3
-//! dust_to_gas = 0.0149
-//! wind_rate = 1e-7         # M_sun/yr, external photo-evaporation, uniform per area
-//!                          # between wind_radius and r_out
+//! dust_to_gas = 0.01
+//! wind_sigma_dot = 2.83e-7 # g cm^-2 yr^-1, external photo-evaporation per unit area
+//!                          # beyond wind_radius (the removed `wind_rate` was M_sun/yr)
 //! ```
 //!
 //! Optional keys (defaults in [`crate::disc::DiscParams::default`] and decisions DI1–DI23):
 //! `kind = "disc"`; `[star]` `radius` (R_sun), `temperature` (K), `euv_photon_rate` (s⁻¹);
 //! `[disc]` `r_out`, `n_cells`, `wind_radius`, `irradiation`, `mu`, `t_background`,
-//! `t_ice`, `ice_factor_inside`, `ice_factor_outside`, `thermal` ("table" | "direct"),
+//! `t_ice`, `ice_factor_inside`, `ice_factor_outside`, `thermal` ("table" | "direct" | "one_zone"),
 //! `table_per_decade`, `dt_max`, `dt_initial`, `planetesimal_radius` (m),
 //! `planetesimal_density` (g cm⁻³); `[output]` `per_decade` (snapshots per decade of time
 //! after 1e3 yr, besides t = 0 and the end) or `times` (yr, increasing).
@@ -51,7 +51,10 @@ pub(crate) struct DiscToml {
     r_in: f64,
     alpha: f64,
     dust_to_gas: f64,
-    wind_rate: f64,
+    wind_sigma_dot: f64,
+    /// Removed (it was a total in M_sun/yr); present only to name its replacement.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    wind_rate: Option<f64>,
     r_out: Option<f64>,
     n_cells: Option<usize>,
     wind_radius: Option<f64>,
@@ -168,7 +171,8 @@ pub(crate) fn tables(p: &DiscParams) -> (StarToml, DiscToml) {
             r_in: p.r_in,
             alpha: p.alpha,
             dust_to_gas: p.dust_to_gas,
-            wind_rate: p.wind_rate,
+            wind_sigma_dot: p.wind_sigma_dot,
+            wind_rate: None,
             r_out: Some(p.r_out),
             n_cells: Some(p.n_cells),
             wind_radius: Some(p.wind_radius),
@@ -190,6 +194,17 @@ pub(crate) fn tables(p: &DiscParams) -> (StarToml, DiscToml) {
 
 /// Validated disc parameters from the `[star]` and `[disc]` tables (defaults filled in).
 pub(crate) fn params_from_tables(s: &StarToml, k: &DiscToml) -> Result<DiscParams, SceneError> {
+    if let Some(w) = k.wind_rate {
+        // A renamed key, not a reinterpreted one (decision DI28).
+        check(
+            "disc.wind_rate",
+            w,
+            false,
+            "none: the key was removed; set disc.wind_sigma_dot, Σ̇_wind per unit area \
+             beyond wind_radius in g cm^-2 yr^-1 (the old 1e-7 M_sun/yr over 5–1000 AU is \
+             2.83e-7)",
+        )?;
+    }
     let d = DiscParams::default();
     let params = DiscParams {
         m_star: s.mass,
@@ -204,7 +219,7 @@ pub(crate) fn params_from_tables(s: &StarToml, k: &DiscToml) -> Result<DiscParam
         ice_factor_inside: k.ice_factor_inside.unwrap_or(d.ice_factor_inside),
         ice_factor_outside: k.ice_factor_outside.unwrap_or(d.ice_factor_outside),
         t_ice: k.t_ice.unwrap_or(d.t_ice),
-        wind_rate: k.wind_rate,
+        wind_sigma_dot: k.wind_sigma_dot,
         wind_radius: k.wind_radius.unwrap_or(d.wind_radius),
         euv_photon_rate: s.euv_photon_rate.unwrap_or(d.euv_photon_rate),
         irradiation: k.irradiation.unwrap_or(d.irradiation),
@@ -511,8 +526,8 @@ r_cutoff = 50.0
 beta = 0.9
 r_in = 0.1
 alpha = 2e-3
-dust_to_gas = 0.0149
-wind_rate = 1e-7
+dust_to_gas = 0.01
+wind_sigma_dot = 2.83e-7
 "#;
 
     #[test]

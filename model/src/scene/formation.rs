@@ -15,8 +15,8 @@
 //! beta = 0.9
 //! r_in = 0.1
 //! alpha = 2e-3
-//! dust_to_gas = 0.0149
-//! wind_rate = 1e-7
+//! dust_to_gas = 0.01
+//! wind_sigma_dot = 2.83e-7
 //! [solids]
 //! planetesimal_radius = 0.3 # km
 //! [physics]                 # the population spec's toggles, each default true

@@ -13,8 +13,8 @@
 //! beta = 0.9
 //! r_in = 0.1
 //! alpha = 2e-3
-//! dust_to_gas = 0.0149
-//! wind_rate = 1e-7
+//! dust_to_gas = 0.01
+//! wind_sigma_dot = 2.83e-7
 //! [planet]
 //! a = 5.2                  # AU
 //! core_mass = 0.0123       # M_earth
@@ -528,9 +528,10 @@ mod tests {
 
     /// A short, cheap variant: coarse disc grid, 2e5 yr.
     fn short() -> String {
-        EXAMPLE
-            .replace("t_end = 2.0e7", "t_end = 2.0e5")
-            .replace("wind_rate = 1e-7", "wind_rate = 1e-7\nn_cells = 60")
+        EXAMPLE.replace("t_end = 2.0e7", "t_end = 2.0e5").replace(
+            "wind_sigma_dot = 2.83e-7",
+            "wind_sigma_dot = 2.83e-7\nn_cells = 60",
+        )
     }
 
     #[test]
@@ -579,8 +580,8 @@ mod tests {
             .to_string();
         assert!(m.contains("0.05") && m.contains("disc.r_in"), "{m}");
         let m = Scene::from_toml_str(&EXAMPLE.replace(
-            "dust_to_gas = 0.0149",
-            "dust_to_gas = 0.0149\nplanetesimal_radius = 300.0",
+            "dust_to_gas = 0.01",
+            "dust_to_gas = 0.01\nplanetesimal_radius = 300.0",
         ))
         .unwrap_err()
         .to_string();

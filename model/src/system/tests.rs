@@ -187,7 +187,7 @@ fn collisions_off_lets_bodies_pass_through() {
 fn after_dispersal_only_the_nbody_runs() {
     let mut cfg = config(2e4, vec![embryo("e0", 2.0, 0.0), embryo("e1", 3.0, 2.0)]);
     cfg.disc.mass = 1e-5;
-    cfg.disc.wind_rate = 1e-5;
+    cfg.disc.wind_sigma_dot = 2.83e-5;
     let mut run = SystemRun::new(cfg).unwrap();
     run_to_end(&mut run, 1_000_000);
     let lifetime = run.result().disc_lifetime.expect("dispersed");
@@ -304,7 +304,7 @@ fn without_t_end_the_run_ends_at_dispersal_plus_continuation() {
     cfg.t_end = None;
     cfg.continuation = 3e3;
     cfg.disc.mass = 1e-5;
-    cfg.disc.wind_rate = 1e-5;
+    cfg.disc.wind_sigma_dot = 2.83e-5;
     let mut run = SystemRun::new(cfg).unwrap();
     let first = run.advance(1).unwrap();
     assert!(first.t_end.is_finite() && first.t_end > first.t && first.t_end <= T_MAX);
@@ -377,7 +377,7 @@ fn skips_are_counted_and_can_be_switched_off() {
     // After dispersal without skips the disc stays and nothing counts as skipped.
     let mut cfg = config(2e4, vec![embryo("e0", 2.0, 0.0), embryo("e1", 3.0, 2.0)]);
     cfg.disc.mass = 1e-5;
-    cfg.disc.wind_rate = 1e-5;
+    cfg.disc.wind_sigma_dot = 2.83e-5;
     cfg.skips = false;
     let mut run = SystemRun::new(cfg).unwrap();
     run_to_end(&mut run, 1_000_000);
