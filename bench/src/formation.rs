@@ -20,6 +20,7 @@ use model::collision::CollisionModel;
 use model::migration;
 use model::nbody::hybrid::Hybrid;
 use model::nbody::ias15;
+use model::nbody::simulation::DEFAULT_R_EJECT;
 use model::nbody::Integrator;
 use model::planet::growth::{Params as GrowthParams, M_EARTH_G};
 use model::population::{sample_system, stats, PopulationSpec, SystemDraw};
@@ -74,7 +75,7 @@ const FINE: Accuracy = Accuracy {
 };
 
 /// The run configuration of one sampled system (the formation scene's defaults otherwise:
-/// star radius 0.005 AU, r_eject 100 AU, `ls2012`).
+/// star radius 0.005 AU, r_eject 1000 AU, `ls2012`, detection radius (4.4)).
 fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool) -> Config {
     let disc = draw.disc.clone();
     let mut growth = GrowthParams::default();
@@ -120,7 +121,8 @@ fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool) -> Config {
         nbody: NbodyConfig {
             integrator: Integrator::Hybrid(Hybrid::new(period / acc.steps_per_orbit, acc.epsilon)),
             collision_model: CollisionModel::Ls2012,
-            r_eject: 100.0,
+            r_eject: DEFAULT_R_EJECT,
+            detection_radius: Default::default(),
             sph: None,
         },
         embryos,
@@ -371,6 +373,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
     let jobs: Vec<(Accuracy, u64)> = [DEFAULT, FINE]
         .iter()
         .flat_map(|&acc| (0..n_ens as u64).map(move |i| (acc, i)))
+        .filter(|&(_, i)| args.ensemble_system.is_none_or(|only| only == i))
         .collect();
     let done = jobs
         .par_iter()
@@ -551,6 +554,10 @@ pub struct FormationArgs {
     /// but 12 fail to place in some draws where the isolation mass excludes part of the range).
     #[arg(long)]
     pub ensemble_embryos: Option<usize>,
+    /// Run only this ensemble system (at both accuracies), e.g. the step-collapse case of
+    /// `docs/defects.md` (fine system 13).
+    #[arg(long)]
+    pub ensemble_system: Option<u64>,
 }
 
 #[cfg(test)]

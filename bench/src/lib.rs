@@ -13,6 +13,7 @@ pub mod impacts;
 pub mod jobs;
 pub mod local_impact;
 pub mod migration;
+pub mod migration_step;
 pub mod nbody;
 pub mod planet;
 pub mod planet_scene;
@@ -107,6 +108,13 @@ pub enum Area {
     /// Migration: cost of one time-scale evaluation per torque model, and a migration map
     /// (Γ/Γ₀, τ_a, τ_e against mass at 1, 5.2 and 10 AU) in the default disc.
     Migration,
+
+    /// Formation step's migration limit (decision F18): final a of a migrating planet
+    /// against f_mig (free migrator and zero-torque point), and the cost of formation runs
+    /// against f_mig.
+    ///
+    /// Example: nice popsynth bench migration-step --out bench-out
+    MigrationStep,
 }
 
 /// Run the benchmarks of `area`.
@@ -122,6 +130,7 @@ pub fn run(area: Area, opts: &BenchOptions) -> Result<()> {
         Area::PlanetScene => planet_scene::run_bench(opts),
         Area::Planet => planet::run(opts),
         Area::Migration => migration::run(opts),
+        Area::MigrationStep => migration_step::run_bench(opts),
         Area::Formation(args) => formation::run_bench(opts, &args),
     }
 }

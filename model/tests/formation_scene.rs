@@ -122,3 +122,75 @@ fn physics_toggles_and_the_default_end_reach_the_config() {
         model::system::Physics::default()
     );
 }
+
+/// One default per concept (N15): a formation scene without `collision_model` and a
+/// population spec without it both resolve collisions with `ls2012`; the ejection distance
+/// is 1000 AU in formation scenes as in N-body scenes; a sampled system's scene carries the
+/// spec's `[nbody]` and `[steps]` keys (the detection radius and f_mig among them).
+#[test]
+fn one_default_per_concept_in_scenes_and_populations() {
+    use model::collision::CollisionModel;
+    use model::population::{scene::formation_table, PopulationSpec};
+    let bare = EXAMPLE.replace("collision_model = \"ls2012\"", "");
+    assert!(!bare.contains("collision_model") && !bare.contains("\nr_eject"));
+    let Scene::Formation(f) = Scene::from_toml_str(&bare).unwrap() else {
+        panic!("not a formation scene")
+    };
+    let c = f.config().unwrap();
+    let spec = PopulationSpec::from_toml_str("name = \"d\"\nn_systems = 1\nseed = 1\n").unwrap();
+    assert_eq!(spec.collision_model, CollisionModel::Ls2012);
+    assert_eq!(c.nbody.collision_model, spec.collision_model);
+    assert_eq!(c.nbody.r_eject, model::nbody::simulation::DEFAULT_R_EJECT);
+    assert_eq!(c.nbody.r_eject, 1000.0);
+    let mut spec = spec;
+    spec.t_end = Some(1e3);
+    spec.nbody
+        .insert("detection_radius".into(), toml::Value::from("capture"));
+    spec.steps.insert("f_mig".into(), toml::Value::from(0.01));
+    let draw = model::population::sample_system(&spec, 0).unwrap();
+    let Scene::Formation(f) = Scene::from_toml_value(formation_table(&spec, &draw)).unwrap() else {
+        panic!("not a formation scene")
+    };
+    let c = f.config().unwrap();
+    assert_eq!(c.nbody.collision_model, CollisionModel::Ls2012);
+    assert_eq!(c.nbody.r_eject, 1000.0);
+    assert_eq!(
+        c.nbody.detection_radius,
+        model::system::DetectionRadius::Capture
+    );
+    assert_eq!(c.steps.f_mig, 0.01);
+}
+
+/// `[nbody] detection_radius` and `[steps] f_mig`: defaults written out, values checked with
+/// the field named, and the choice recorded in the result (N14, F18).
+#[test]
+fn detection_radius_and_f_mig_reach_the_config_and_the_result() {
+    let text = Scene::from_toml_str(EXAMPLE).unwrap().to_toml_string();
+    assert!(
+        text.contains("detection_radius = \"core_density\""),
+        "{text}"
+    );
+    assert!(text.contains("f_mig = 0.0025"), "{text}");
+    let capture = EXAMPLE.replace(
+        "integrator = \"hybrid\"",
+        "integrator = \"hybrid\"\ndetection_radius = \"capture\"",
+    );
+    let scene = Scene::from_toml_str(&capture.replace("t_end = 2.0e4", "t_end = 10.0")).unwrap();
+    let mut run = scene.start();
+    while !run.advance(1 << 40).unwrap().done {}
+    assert_eq!(run.result()["detection_radius"], "capture");
+    for (from, to, needle) in [
+        (
+            "integrator = \"hybrid\"",
+            "integrator = \"hybrid\"\ndetection_radius = \"skin\"",
+            "skin",
+        ),
+        ("[nbody]", "[steps]\nf_mig = 0.0\n[nbody]", "steps.f_mig"),
+        ("[nbody]", "[steps]\nf_mig = 2.0\n[nbody]", "steps.f_mig"),
+    ] {
+        let err = Scene::from_toml_str(&EXAMPLE.replacen(from, to, 1))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(needle), "{to}: {err}");
+    }
+}

@@ -73,9 +73,10 @@ impl Units {
 #[serde(rename_all = "lowercase")]
 pub enum CollisionModel {
     /// Perfect merging of every contact (mass, momentum and centre of mass kept).
-    #[default]
     Merge,
-    /// Leinhardt & Stewart 2012 as adapted in [E17 §5.5].
+    /// Leinhardt & Stewart 2012 as adapted in [E17 §5.5]: the default of formation scenes and
+    /// population specs alike (decision N15).
+    #[default]
     Ls2012,
     /// `ls2012` plus the graze-and-merge regime (Stewart & Leinhardt 2012, Genda et al. 2012).
     Sl2012,

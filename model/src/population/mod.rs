@@ -190,7 +190,7 @@ pub struct PopulationSpec {
     /// End time, yr; absent: the driver's default (disc dispersal plus its continuation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub t_end: Option<f64>,
-    /// Collision outcome model.
+    /// Collision outcome model (default `ls2012`, the formation scene's default too: N15).
     #[serde(default)]
     pub collision_model: CollisionModel,
     /// Physics toggles.

@@ -27,7 +27,7 @@
 //! collisions = true         # false: bodies pass through each other
 //! [nbody]
 //! integrator = "hybrid"     # hybrid | ias15 | bs
-//! collision_model = "ls2012"
+//! collision_model = "ls2012" # merge | ls2012 | sl2012 (default ls2012, as populations)
 //! [[embryo]]
 //! a = 2.0                   # AU
 //! [[embryo]]
@@ -36,9 +36,12 @@
 //! ```
 //!
 //! Optional keys: `[solids]` `planetesimal_density` (g cm⁻³); `[nbody]` `dt` (yr, hybrid;
-//! default 1/30 of the innermost initial period), `epsilon` (ias15, bs), `r_eject` (AU, 100),
-//! `star_radius` (AU, 0.005); `[steps]` `dt_min`, `dt_max`, `encounter_dt` (yr),
-//! `rel_change`, `encounter_hill`; `[[embryo]]` `name` (default `e<k>`), `mass` (M⊕, 0.0123),
+//! default 1/30 of the innermost initial period), `epsilon` (ias15, bs), `r_eject` (AU, 1000,
+//! the N-body scenes' default too), `star_radius` (AU, 0.005), `detection_radius`
+//! (`"core_density"`, the default: r_c (m_t/m_c)^{1/3} [E17 (4.4)]; `"capture"`: the
+//! planetesimal capture radius while detached); `[steps]` `dt_min`, `dt_max`, `encounter_dt`
+//! (yr), `rel_change`, `encounter_hill`, `f_mig` (largest step as a fraction of |τ_a|, default
+//! 1/400); `[[embryo]]` `name` (default `e<k>`), `mass` (M⊕, 0.0123),
 //! `e`, `inc`, `Omega`, `omega`, `M` (degrees); `[sph]` the SPH hand-off policy
 //! ([`crate::impact::SphPolicy`]: `mode` off | record | resolve, `min_total_mass`, `gamma_min`,
 //! `max_envelope_fraction`, `particles`, `duration`, `max_jobs`, ...).
@@ -49,12 +52,14 @@ use crate::collision::CollisionModel;
 use crate::impact::{ImpactRequest, Resolution, SphMode, SphPolicy};
 use crate::migration;
 use crate::nbody::integrator::Setup;
+use crate::nbody::simulation::DEFAULT_R_EJECT;
 use crate::nbody::IntegratorName;
 use crate::planet::growth::Params as GrowthParams;
 use crate::run::{Progress, RunError};
 use crate::system::steps::StepControl;
 use crate::system::{
-    Config, Embryo, FormationResult, NbodyConfig, Physics, SystemRun, DEFAULT_CONTINUATION,
+    Config, DetectionRadius, Embryo, FormationResult, NbodyConfig, Physics, SystemRun,
+    DEFAULT_CONTINUATION,
 };
 use crate::units::G_AU_MSUN_YR;
 use serde::de::{Error as _, IntoDeserializer};
@@ -92,6 +97,7 @@ struct NbodyToml {
     epsilon: Option<f64>,
     r_eject: Option<f64>,
     star_radius: Option<f64>,
+    detection_radius: Option<DetectionRadius>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -102,6 +108,7 @@ struct StepsToml {
     rel_change: Option<f64>,
     encounter_hill: Option<f64>,
     encounter_dt: Option<f64>,
+    f_mig: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -168,6 +175,7 @@ impl FormationScene {
             rel_change: st.rel_change.expect("canonical"),
             encounter_hill: st.encounter_hill.expect("canonical"),
             encounter_dt: st.encounter_dt.expect("canonical"),
+            f_mig: st.f_mig.expect("canonical"),
         };
         check(
             "steps.dt_min",
@@ -198,6 +206,12 @@ impl FormationScene {
             steps.encounter_dt,
             steps.encounter_dt > 0.0,
             "> 0 yr",
+        )?;
+        check(
+            "steps.f_mig",
+            steps.f_mig,
+            steps.f_mig > 0.0 && steps.f_mig <= 1.0,
+            "(0, 1]",
         )?;
         let deg = std::f64::consts::PI / 180.0;
         let mut embryos = Vec::new();
@@ -291,6 +305,7 @@ impl FormationScene {
                 integrator,
                 collision_model: n.collision_model.expect("canonical"),
                 r_eject,
+                detection_radius: n.detection_radius.expect("canonical"),
                 sph: match &r.sph {
                     Some(p) => {
                         p.validate()?;
@@ -399,13 +414,16 @@ fn canonical(mut r: SceneToml) -> Result<SceneToml, SceneError> {
         epsilon: None,
         r_eject: None,
         star_radius: None,
+        detection_radius: None,
     });
     let integrator = *n.integrator.get_or_insert(IntegratorName::Hybrid);
-    n.collision_model.get_or_insert(CollisionModel::Ls2012);
+    n.collision_model.get_or_insert(CollisionModel::default());
     n.dt.get_or_insert(period / 30.0);
     n.epsilon.get_or_insert(integrator.default_epsilon());
-    n.r_eject.get_or_insert(100.0);
+    n.r_eject.get_or_insert(DEFAULT_R_EJECT);
     n.star_radius.get_or_insert(0.005);
+    n.detection_radius
+        .get_or_insert_with(DetectionRadius::default);
     let d = StepControl::default();
     let s = r.steps.get_or_insert_with(StepsToml::default);
     s.dt_min.get_or_insert(d.dt_min);
@@ -413,6 +431,7 @@ fn canonical(mut r: SceneToml) -> Result<SceneToml, SceneError> {
     s.rel_change.get_or_insert(d.rel_change);
     s.encounter_hill.get_or_insert(d.encounter_hill);
     s.encounter_dt.get_or_insert(d.encounter_dt);
+    s.f_mig.get_or_insert(d.f_mig);
     Ok(r)
 }
 

@@ -45,9 +45,14 @@ pub struct NbodySettings {
     /// Number of energy-error samples over the run (default 1000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy_samples: Option<u64>,
-    /// Collision outcome model: "merge" (default), "ls2012" or "sl2012" (`model::collision`).
-    #[serde(default)]
+    /// Collision outcome model: "merge" (default here, D15), "ls2012" or "sl2012"
+    /// (`model::collision`; formation scenes and populations default to ls2012, N15).
+    #[serde(default = "merge")]
     pub collision_model: CollisionModel,
+}
+
+fn merge() -> CollisionModel {
+    CollisionModel::Merge
 }
 
 fn default_integrator() -> IntegratorName {
@@ -63,7 +68,7 @@ impl Default for NbodySettings {
             r_eject: None,
             hill_factor: None,
             energy_samples: None,
-            collision_model: CollisionModel::Merge,
+            collision_model: merge(),
         }
     }
 }

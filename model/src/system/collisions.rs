@@ -44,9 +44,7 @@ impl SystemRun {
                                 let p = &mut self.planets[k].1;
                                 p.m_env = env * M_SUN_G;
                                 p.m_core = body.mass * M_SUN_G - p.m_env;
-                                // The structure is solved afresh at the next step.
-                                p.structure = None;
-                                p.phase = Phase::Solid;
+                                keep_phase(p);
                                 env_after += p.m_env;
                                 let p = p.clone();
                                 self.update_record(name, &p, ev.t, Fate::Survived);
@@ -157,6 +155,20 @@ impl SystemRun {
         self.timing.collisions += start.elapsed().as_secs_f64();
         Ok(())
     }
+}
+
+/// The phase a surviving body keeps through a collision (decision G14). A detached envelope
+/// that survived (what the outcome model left of it; the rest went to debris) stays
+/// detached, keeping its last structure as the start of the next detached solve, so a bound
+/// giant envelope is never handed back to the disc [E17 §4.1.1]. Anything else (an attached
+/// envelope, a bare core, an envelope stripped) is solved afresh at the next step, where an
+/// attached excess over the static envelope returns to the disc (F14).
+fn keep_phase(p: &mut Planet) {
+    if p.phase == Phase::Detached && p.m_env > 0.0 {
+        return;
+    }
+    p.structure = None;
+    p.phase = Phase::Solid;
 }
 
 pub(super) fn record(name: &str, p: &Planet, t_formed: f64, from: Option<usize>) -> PlanetRecord {

@@ -44,6 +44,9 @@ pub struct NbodyConfig {
     pub collision_model: CollisionModel,
     /// Ejection distance, AU.
     pub r_eject: f64,
+    /// How the bodies' detection radii follow from the planets (N14).
+    #[serde(default)]
+    pub detection_radius: DetectionRadius,
     /// SPH hand-off policy (None or mode off: the collision model settles every collision).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sph: Option<SphPolicy>,

@@ -17,6 +17,7 @@
 pub mod budget;
 mod collisions;
 mod config;
+mod detection;
 mod grow;
 mod physics;
 mod records;
@@ -47,6 +48,7 @@ use steps::StepControl;
 use tracks::Tracks;
 
 pub use config::{Config, Embryo, NbodyConfig, DEFAULT_CONTINUATION, LIFETIME_GUESS, T_MAX};
+pub use detection::DetectionRadius;
 /// Which parts run: the population spec's toggles, one type for both (a part switched off is
 /// never built or evaluated).
 pub use physics::Physics;
@@ -96,6 +98,29 @@ pub struct SystemRun {
     timing: Timing,
 }
 
+/// The disc's time scales of planet `p` placed at `a` AU (None outside the disc grid), for
+/// the N-body's disc forces and the migration step limit.
+fn timescales_at(
+    disc: &Disc,
+    params: &migration::Params,
+    m_star: f64,
+    p: &Planet,
+    a: f64,
+) -> Result<Option<migration::Timescales>, crate::validation::Invalid> {
+    let Some(local) = disc.local(a) else {
+        return Ok(None);
+    };
+    let input = migration::Input {
+        m_planet: p.m_total() / M_SUN_G,
+        m_star,
+        a,
+        e: p.e,
+        i: p.i,
+        local,
+    };
+    migration::timescales(&input, params).map(Some)
+}
+
 fn numerical(e: impl std::fmt::Display) -> RunError {
     RunError::Numerical(e.to_string())
 }
@@ -137,7 +162,7 @@ impl SystemRun {
                 mass: m,
                 // Collisions off: point masses, which the contact search never looks at.
                 radius: if ph.collisions {
-                    planet.r_core / AU_CM
+                    config.nbody.detection_radius.radius(&planet) / AU_CM
                 } else {
                     0.0
                 },
@@ -359,6 +384,22 @@ impl SystemRun {
             &self.planets,
             &self.nbody.sim,
         );
+        let m_star = self.config.disc.m_star;
+        let dt = match &self.disc {
+            // f_mig = ∞ (benchmarks only; scenes take (0, 1]): no migration limit at all.
+            Some(disc) if ph.migration && self.config.steps.f_mig.is_finite() => {
+                let start = Instant::now();
+                let (planets, params) = (&self.planets, &self.config.migration);
+                let dt = self.config.steps.migration_limit(dt, planets, |k, a| {
+                    let ts = timescales_at(disc, params, m_star, &planets[k].1, a);
+                    ts.map(|ts| ts.map(|ts| ts.tau_a))
+                        .map_err(|e| numerical(format!("migration of {}: {e}", planets[k].0)))
+                })?;
+                self.timing.migration += start.elapsed().as_secs_f64();
+                dt
+            }
+            _ => dt,
+        };
         let dt = match self.disc.as_deref_mut() {
             Some(disc) if growing => grow(
                 &self.config.growth,
@@ -388,7 +429,6 @@ impl SystemRun {
         if let (Some(m0), Some(disc)) = (gas_before, &self.disc) {
             self.gas_rate = Some(((m0 - disc.gas_mass()) / (m0 * dt)).abs());
         }
-        let m_star = self.config.disc.m_star;
         let (mig, damp) = (ph.migration, ph.damping);
         let start = (self.disc.is_some() && (mig || damp)).then(Instant::now);
         let damping: Vec<Damping> = match &self.disc {
@@ -396,20 +436,9 @@ impl SystemRun {
                 .planets
                 .iter()
                 .map(|(name, p)| {
-                    let Some(local) = disc.local(p.a) else {
-                        return Ok(Damping::default());
-                    };
-                    let input = migration::Input {
-                        m_planet: p.m_total() / M_SUN_G,
-                        m_star,
-                        a: p.a,
-                        e: p.e,
-                        i: p.i,
-                        local,
-                    };
-                    migration::timescales(&input, &self.config.migration)
+                    timescales_at(disc, &self.config.migration, m_star, p, p.a)
                         .map(|ts| {
-                            let d = ts.damping();
+                            let d = ts.map(|ts| ts.damping()).unwrap_or_default();
                             Damping {
                                 tau_a: d.tau_a.filter(|_| mig),
                                 tau_e: d.tau_e.filter(|_| damp),
@@ -425,12 +454,17 @@ impl SystemRun {
             self.timing.migration += start.elapsed().as_secs_f64();
         }
         let collisions = ph.collisions;
+        let detection = self.config.nbody.detection_radius;
         // Masses, radii and disc forces are fixed over the N-body part [E17 §4.1].
         let planets = &self.planets;
         self.nbody.sim.update_bodies(|bodies| {
             for (b, ((_, p), d)) in bodies.iter_mut().zip(planets.iter().zip(&damping)) {
                 b.mass = p.m_total() / M_SUN_G;
-                b.radius = if collisions { p.r_core / AU_CM } else { 0.0 };
+                b.radius = if collisions {
+                    detection.radius(p) / AU_CM
+                } else {
+                    0.0
+                };
                 b.damping = *d;
             }
         });
@@ -564,6 +598,7 @@ impl SystemRun {
             budget: self.budget(),
             skips: self.skips(),
             nbody_steps: self.nbody.sim.steps,
+            detection_radius: self.config.nbody.detection_radius,
         }
     }
 }

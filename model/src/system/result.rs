@@ -34,6 +34,10 @@ pub struct FormationResult {
     pub skips: Skips,
     /// N-body steps taken.
     pub nbody_steps: u64,
+    /// How the N-body detection radii were set (decision N14; read as the default where a
+    /// result written before N14 lacks it).
+    #[serde(default)]
+    pub detection_radius: super::DetectionRadius,
 }
 
 impl FormationResult {
@@ -41,12 +45,14 @@ impl FormationResult {
     pub fn summary(&self, wall_seconds: f64) -> String {
         let opt = |x: Option<f64>| x.map_or_else(|| "null".to_string(), |v| v.to_string());
         let mut out = format!(
-            "t = {} yr ({}), {} formation steps, {} N-body steps, disc lifetime {} yr\n",
+            "t = {} yr ({}), {} formation steps, {} N-body steps, disc lifetime {} yr, \
+             detection radius {}\n",
             self.t,
             self.end_reason.as_deref().unwrap_or("running"),
             self.steps,
             self.nbody_steps,
-            opt(self.disc_lifetime)
+            opt(self.disc_lifetime),
+            self.detection_radius.name()
         );
         out += &format!(
             "mass budget error = {:.3e}, wall time = {wall_seconds:.3} s\n",

@@ -5,6 +5,12 @@
 //! - the disc: Δt ≤ `rel_change` / |d ln M_gas/dt| of the last step;
 //! - encounters: Δt ≤ `encounter_dt` while any pair is within `encounter_hill` mutual Hill
 //!   radii, so masses and τ's are refreshed often while the N-body resolves the encounter;
+//! - migration (decision F18): τ_a is held over a step, so Δt ≤ `f_mig`·|τ_a| at the step
+//!   start bounds each step's |Δa|/a, and a step whose frozen-τ_a end point lies past a
+//!   zero-torque point (τ_a of the other sign there) is halved until it does not, so a
+//!   planet converges onto a trap instead of jumping it. A planet sitting at a trap has
+//!   |τ_a| → ∞ and is not pinned by the first rule; the second allows steps up to the
+//!   trap's own relaxation time;
 //! - clamped to [dt_min, dt_max] and to the end time. Planets' own step control may still
 //!   cut a step below dt_min (their rejection halves it).
 
@@ -26,6 +32,18 @@ pub struct StepControl {
     pub encounter_hill: f64,
     /// Largest step during an encounter, yr.
     pub encounter_dt: f64,
+    /// Largest step as a fraction of each planet's |τ_a| (f_mig, decision F18); ∞ switches
+    /// the whole migration limit off (benchmarks; scenes take (0, 1]).
+    #[serde(default = "default_f_mig")]
+    pub f_mig: f64,
+}
+
+/// Default f_mig: the coarsest fraction of those measured whose final a is within 1 % of the
+/// f_mig → 0 limit in every case of the convergence measurement of decision F18.
+pub const DEFAULT_F_MIG: f64 = 1.0 / 400.0;
+
+fn default_f_mig() -> f64 {
+    DEFAULT_F_MIG
 }
 
 impl Default for StepControl {
@@ -36,6 +54,7 @@ impl Default for StepControl {
             rel_change: 0.02,
             encounter_hill: 5.0,
             encounter_dt: 100.0,
+            f_mig: DEFAULT_F_MIG,
         }
     }
 }
@@ -65,6 +84,37 @@ impl StepControl {
             dt = dt.min(self.encounter_dt);
         }
         dt.max(self.dt_min).min(t_end - t)
+    }
+
+    /// `dt` (yr) cut by migration (F18): for each planet k with a migration time scale
+    /// `tau_a(k, a)` at its semi-major axis (yr, > 0 inward; None where none acts),
+    /// Δt ≤ f_mig·|τ_a|, then halved while the frozen-τ_a end point a·exp(−Δt/τ_a) has τ_a of
+    /// the opposite sign (a zero-torque point inside the step). Never below `dt_min` (nor
+    /// above the given `dt`), so a step the other criteria chose is only ever shortened.
+    pub fn migration_limit<E>(
+        &self,
+        dt: f64,
+        planets: &[(String, Planet)],
+        mut tau_a: impl FnMut(usize, f64) -> Result<Option<f64>, E>,
+    ) -> Result<f64, E> {
+        let floor = self.dt_min.min(dt);
+        let mut dt = dt;
+        for (k, (_, p)) in planets.iter().enumerate() {
+            let Some(tau0) = tau_a(k, p.a)?.filter(|t| t.is_finite() && *t != 0.0) else {
+                continue;
+            };
+            dt = dt.min(self.f_mig * tau0.abs()).max(floor);
+            while dt > floor {
+                let a1 = p.a * libm::exp(-dt / tau0);
+                match tau_a(k, a1)? {
+                    Some(tau1) if tau1.is_finite() && tau1.signum() != tau0.signum() => {
+                        dt = (0.5 * dt).max(floor);
+                    }
+                    _ => break,
+                }
+            }
+        }
+        Ok(dt)
     }
 
     /// True when two bodies are within `encounter_hill` mutual Hill radii.

@@ -36,6 +36,7 @@ fn config(t_end: f64, embryos: Vec<Embryo>) -> Config {
             integrator: Integrator::Hybrid(Hybrid::new(0.2, ias15::DEFAULT_EPSILON)),
             collision_model: CollisionModel::Ls2012,
             r_eject: 100.0,
+            detection_radius: DetectionRadius::default(),
             sph: None,
         },
         embryos,
@@ -420,4 +421,148 @@ fn tracks_follow_the_cadence_and_restart_bit_identically() {
     // Wall time never enters the serialised state.
     assert!(whole.timing().total() > 0.0);
     assert!(!serde_json::to_string(&whole).unwrap().contains("timing"));
+}
+
+/// A detached giant hit by an embryo at the escape speed keeps its envelope (less what the
+/// outcome model strips) and its phase through the collision, and the next steps never hand
+/// it back to the disc (G14). On the code before G14 the remnant was made `Solid`, its
+/// structure re-solved attached, and the envelope returned to the disc.
+#[test]
+fn a_detached_giant_keeps_its_envelope_through_a_collision() {
+    let m_e = M_EARTH_G;
+    let (m_core, m_env) = (10.0 * m_e, 290.0 * m_e);
+    let mut giant = embryo("giant", 5.0, 0.0);
+    giant.mass = (m_core + m_env) / m_e;
+    giant.inc = 0.0;
+    let mut small = embryo("small", 5.6, std::f64::consts::PI);
+    small.mass = 0.1;
+    small.inc = 0.0;
+    let mut cfg = config(40.0, vec![giant, small]);
+    cfg.nbody.integrator = Integrator::Ias15(Ias15::new(2, ias15::DEFAULT_EPSILON, 0.01));
+    let mut run = SystemRun::new(cfg.clone()).unwrap();
+    // The giant: a 10 M⊕ core under a detached 290 M⊕ envelope (total mass unchanged, so
+    // the budget set at the start still holds).
+    let disc = run.disc.as_deref().unwrap();
+    let local = disc.local(5.0).unwrap();
+    let g = &mut run.planets[0].1;
+    g.m_core = m_core;
+    g.m_env = m_env;
+    g.r_core = crate::planet::core::core_radius(m_core, 0.0, cfg.growth.core_pressure_unit);
+    let planet = crate::planet::envelope::Planet {
+        core_mass: m_core,
+        core_radius: g.r_core,
+        star_mass: M_SUN_G,
+        a: 5.0 * AU_CM,
+    };
+    let mdot = 1e-3 * m_e / crate::units::YEAR_S;
+    let s = crate::planet::envelope::solve_detached(
+        &cfg.growth.envelope,
+        &planet,
+        &local,
+        m_env,
+        mdot,
+        1e27,
+    )
+    .expect("a detached 290 M_earth envelope on a 10 M_earth core");
+    g.structure = Some(s);
+    g.phase = Phase::Detached;
+    // The embryo falls radially onto the giant from 0.01 AU and hits at v_esc.
+    let detection = cfg.nbody.detection_radius;
+    let r_sum = (detection.radius(&run.planets[0].1) + detection.radius(&run.planets[1].1)) / AU_CM;
+    let gm = G_AU_MSUN_YR * (m_core + m_env + 0.1 * m_e) / M_SUN_G;
+    let d = 0.01;
+    let v_esc2 = 2.0 * gm / r_sum;
+    let v_rel = (v_esc2 - 2.0 * gm * (1.0 / r_sum - 1.0 / d)).sqrt();
+    let bodies = &mut run.nbody.sim.bodies;
+    let (gx, gv) = (bodies[0].x, bodies[0].v);
+    let u = crate::vec3::scale(gv, 1.0 / crate::vec3::norm(gv));
+    bodies[1].x = crate::vec3::add(gx, crate::vec3::scale(u, d));
+    bodies[1].v = crate::vec3::sub(gv, crate::vec3::scale(u, v_rel));
+    let gas0 = run.disc.as_ref().unwrap().gas_mass();
+    // The collision happens within the first formation step (after 0.0025 yr).
+    while run.collisions().is_empty() {
+        run.advance(1).unwrap();
+        assert!(run.time() < 40.0, "no collision: {:?}", run.result());
+    }
+    let c = run.collisions()[0].clone();
+    assert!((c.v_ratio.unwrap() - 1.0).abs() < 0.05, "{c:?}");
+    assert_eq!(c.target, "giant");
+    let lost = c.envelope_lost * m_e;
+    let g = &run.planets.iter().find(|(n, _)| n == "giant").unwrap().1;
+    assert_eq!(g.phase, Phase::Detached, "{g:?}");
+    assert!(
+        g.m_env >= m_env - lost - 1e-9 * m_env,
+        "envelope {} M_earth after the collision, {} lost",
+        g.m_env / m_e,
+        c.envelope_lost
+    );
+    // The following steps: detached growth at the gas limit, nothing returned.
+    let (env1, gas1) = (g.m_env, run.disc.as_ref().unwrap().gas_mass());
+    run_to_end(&mut run, 1_000_000);
+    let g = &run.planets.iter().find(|(n, _)| n == "giant").unwrap().1;
+    assert_eq!(g.phase, Phase::Detached);
+    assert!(
+        g.m_env >= env1,
+        "{} < {} M_earth",
+        g.m_env / m_e,
+        env1 / m_e
+    );
+    let gas2 = run.disc.as_ref().unwrap().gas_mass();
+    // The disc's gas only falls (accretion, wind, the star): no envelope came back.
+    assert!(
+        gas1 <= gas0 && gas2 <= gas1,
+        "disc gas {gas0:e} -> {gas1:e} -> {gas2:e} M_sun (envelope {:e} M_sun)",
+        m_env / M_SUN_G
+    );
+    assert!(run.budget().relative_error < 1e-10, "{:?}", run.budget());
+}
+
+/// The N-body detection radius is (4.4) by default, r_c (m_t/m_c)^{1/3}, not the bare core
+/// radius (N14), and the result records the choice.
+#[test]
+fn nbody_radii_follow_the_detection_radius() {
+    let mut em = embryo("e0", 2.0, 0.0);
+    em.mass = 1.0;
+    let mut run = SystemRun::new(config(200.0, vec![em, embryo("e1", 3.0, 2.0)])).unwrap();
+    run_to_end(&mut run, 1_000_000);
+    let (_, p) = &run.planets[0];
+    assert!(p.m_env > 0.0, "{p:?}");
+    for ((_, p), b) in run.planets.iter().zip(&run.nbody.sim.bodies) {
+        let r = p.r_core * libm::cbrt(p.m_total() / p.m_core) / AU_CM;
+        assert!(
+            (b.radius - r).abs() <= 1e-14 * r,
+            "{}: radius {} AU, (4.4) gives {r} AU, the core {} AU",
+            b.name,
+            b.radius,
+            p.r_core / AU_CM
+        );
+    }
+    assert_eq!(run.result().detection_radius, DetectionRadius::CoreDensity);
+}
+
+/// Migration limits the formation step (F18). A 10 M⊕ planet of fixed mass migrating inward
+/// from 3 AU onto a zero-torque point of the default disc (which moves inward with the disc,
+/// to 1.42 AU at 5e4 yr): with the default f_mig its final a is within 1 % of a run with
+/// f_mig = 1/1600 (measured 0.37 % at the default 1/400). Before F18 the step was 1e4 yr with τ_a frozen over it, and
+/// the planet ended 28 % off.
+#[test]
+fn migration_limits_the_formation_step() {
+    let run_with = |f_mig: f64| {
+        let mut em = embryo("p", 3.0, 0.0);
+        em.mass = 10.0;
+        let mut cfg = config(5e4, vec![em]);
+        cfg.physics.solid_accretion = false;
+        cfg.physics.gas_accretion = false;
+        cfg.physics.collisions = false;
+        cfg.steps.f_mig = f_mig;
+        let mut run = SystemRun::new(cfg).unwrap();
+        run_to_end(&mut run, 1_000_000);
+        (run.records()[0].a, run.steps())
+    };
+    let (a, steps) = run_with(StepControl::default().f_mig);
+    let (a_ref, steps_ref) = run_with(1.0 / 1600.0);
+    assert!(
+        (a - a_ref).abs() < 1e-2 * a_ref,
+        "a = {a} AU in {steps} steps, reference {a_ref} AU in {steps_ref} steps"
+    );
 }
