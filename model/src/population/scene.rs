@@ -90,6 +90,7 @@ pub fn formation_table(spec: &PopulationSpec, draw: &SystemDraw) -> Table {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::collision::CollisionModel;
     use crate::population::Population;
     use crate::scene::Scene;
 
@@ -137,5 +138,28 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("dt"), "{e}");
+    }
+
+    /// One default per concept (N15): a spec without `collision_model` runs `ls2012`, as a
+    /// formation scene without it does, and both eject at 1000 AU.
+    #[test]
+    fn specs_and_scenes_share_the_collision_model_and_r_eject_defaults() {
+        let spec =
+            PopulationSpec::from_toml_str("name = \"d\"\nn_systems = 1\nseed = 7\n").unwrap();
+        let draw = Population::new(&spec).unwrap().sample(0).unwrap();
+        let mut table = formation_table(&spec, &draw);
+        let Scene::Formation(f) = Scene::from_toml_value(table.clone()).unwrap() else {
+            panic!("not a formation scene");
+        };
+        let from_spec = f.config().unwrap().nbody;
+        // The same scene without the key the spec wrote: the scene's own default.
+        table.remove("nbody");
+        let Scene::Formation(f) = Scene::from_toml_value(table).unwrap() else {
+            panic!("not a formation scene");
+        };
+        let own = f.config().unwrap().nbody;
+        assert_eq!(from_spec.collision_model, CollisionModel::Ls2012);
+        assert_eq!(own.collision_model, from_spec.collision_model);
+        assert_eq!((own.r_eject, from_spec.r_eject), (1000.0, 1000.0));
     }
 }
