@@ -1,5 +1,7 @@
 //! Formation-driver benchmark (issue 7), written to `<out>/formation_*.csv` and `.png`:
 //!
+//! 0. the single-embryo scene to dispersal at the default hybrid step fraction and a 4×
+//!    smaller one ([`crate::formation_single`]);
 //! 1. one 10-embryo system (system 0 of the thesis-default population spec, seed 1: placement
 //!    0.2–20 AU) to `t_end` on one core, wall time split by component, extrapolated to 10 Myr;
 //! 2. the same with every skip disabled (`skips = false`);
@@ -47,7 +49,8 @@ const ENSEMBLE_EMBRYOS: usize = 10;
 #[derive(Clone, Copy, Debug)]
 struct Accuracy {
     name: &'static str,
-    /// Hybrid step as a fraction of the innermost initial period.
+    /// Hybrid steps per shortest current pericentre passage time (the driver's
+    /// `dt_fraction` is its inverse).
     steps_per_orbit: f64,
     /// IAS15 tolerance inside encounters.
     epsilon: f64,
@@ -121,6 +124,7 @@ fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool) -> Config {
             integrator: Integrator::Hybrid(Hybrid::new(period / acc.steps_per_orbit, acc.epsilon)),
             collision_model: CollisionModel::Ls2012,
             r_eject: 100.0,
+            dt_fraction: Some(1.0 / acc.steps_per_orbit),
             sph: None,
         },
         embryos,
@@ -158,7 +162,7 @@ fn run(cfg: Config, log_every: f64) -> Result<Finished> {
                 p.t,
                 run.records()
                     .iter()
-                    .filter(|r| r.fate == Fate::Survived)
+                    .filter(|r| r.fate.is_present())
                     .count(),
                 start.elapsed().as_secs_f64()
             );
@@ -245,6 +249,11 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("load average at start: {}", load.trim());
 
+    // 0: the single-embryo scene to dispersal at two hybrid step fractions.
+    if args.single_embryo.unwrap_or(!opts.quick) {
+        crate::formation_single::run_bench(opts)?;
+    }
+
     // 1–2: one system, skips on and off.
     let draw = sample_system(&spec, 0)?;
     let mut rows = Vec::new();
@@ -268,7 +277,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
             .run
             .records()
             .iter()
-            .filter(|r| r.fate == Fate::Survived)
+            .filter(|r| r.fate.is_present())
             .count();
         println!(
             "formation system 0 ({name}) to {t_single:e} yr: wall {:.2} s, cpu {:.2} s (components {:.2} s: {}), {} formation steps, {} N-body steps, {} collisions, {survivors} bodies left, budget error {:.1e}; skips: after_dispersal {}, single_body {} (N-body steps saved {}), far_pairs {} (missed {}); extrapolated to 1e6 yr: {:.0} s, to 1e7 yr: {:.0} s (dispersal at {:.3e} yr{})",
@@ -398,7 +407,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
         for (&(_, i), f) in runs {
             wall += f.wall;
             cpu += f.cpu;
-            for r in f.run.records().iter().filter(|r| r.fate == Fate::Survived) {
+            for r in f.run.records().iter().filter(|r| r.fate.is_present()) {
                 masses.push(r.m_core + r.m_env);
                 axes.push(r.a);
             }
@@ -414,7 +423,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
                 f.run
                     .records()
                     .iter()
-                    .filter(|r| r.fate == Fate::Survived)
+                    .filter(|r| r.fate.is_present())
                     .count()
                     .to_string(),
                 format!("{:.3e}", f.run.budget().relative_error),
@@ -551,6 +560,10 @@ pub struct FormationArgs {
     /// but 12 fail to place in some draws where the isolation mass excludes part of the range).
     #[arg(long)]
     pub ensemble_embryos: Option<usize>,
+    /// Run the single-embryo scene to dispersal at two hybrid step fractions (default true,
+    /// --quick false).
+    #[arg(long)]
+    pub single_embryo: Option<bool>,
 }
 
 #[cfg(test)]

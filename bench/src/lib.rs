@@ -9,6 +9,7 @@
 pub mod collision;
 pub mod disc;
 pub mod formation;
+pub mod formation_single;
 pub mod impacts;
 pub mod jobs;
 pub mod local_impact;

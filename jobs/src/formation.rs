@@ -2,7 +2,7 @@
 //! the `planets`, `collisions` and outcome columns of a finished formation run (schema v3).
 //! Units follow `migrations/*/0003_formation.sql`: M⊕, AU, degrees, years.
 
-use model::system::FormationResult;
+use model::system::{Fate, FormationResult};
 use sqlx::{Any, Transaction};
 
 use crate::error::StoreError;
@@ -189,7 +189,12 @@ impl FormationRows {
         .bind(self.t_end)
         .bind(&self.end_reason)
         .bind(self.disc_lifetime)
-        .bind(self.count_fate("survived"))
+        .bind(
+            self.planets
+                .iter()
+                .filter(|p| Fate::name_is_present(&p.fate))
+                .count() as i64,
+        )
         .bind(self.collisions.len() as i64)
         .bind(self.count_fate("ejected"))
         .bind(self.count_fate("collided_with_star"))

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use model::system::Fate;
 use plot::{self, ColorPoint, Scale, Stack};
 use serde_json::{json, Value};
 
@@ -221,7 +222,7 @@ pub fn write(d: &Data, s: &Summary, out: &Path) -> Result<Vec<PathBuf>> {
         d.planets.reals("m_env"),
     );
     let points: Vec<ColorPoint> = (0..fate.len())
-        .filter(|&i| fate[i] == "survived")
+        .filter(|&i| Fate::name_is_present(&fate[i]))
         .map(|i| ColorPoint {
             x: a[i],
             y: m[i],
@@ -366,7 +367,7 @@ pub fn write(d: &Data, s: &Summary, out: &Path) -> Result<Vec<PathBuf>> {
             .rows
             .iter()
             .zip(&fate)
-            .filter(|(_, f)| f.as_str() == "survived")
+            .filter(|(_, f)| Fate::name_is_present(f))
             .map(|(r, _)| r.clone())
             .collect(),
     };

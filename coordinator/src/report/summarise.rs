@@ -3,6 +3,8 @@
 
 use std::collections::BTreeMap;
 
+use model::system::Fate;
+
 use super::load::Data;
 
 /// Planet classes by total mass m, M⊕: (name, lo, hi) with lo < m ≤ hi. Giants are above
@@ -79,11 +81,11 @@ pub fn summarise(d: &Data) -> Summary {
     for (m, _) in mass
         .iter()
         .zip(&fate)
-        .filter(|(_, f)| f.as_str() == "survived")
+        .filter(|(_, f)| Fate::name_is_present(f))
     {
         *classes.entry(class_of(*m).into()).or_insert(0) += 1;
     }
-    let survivors = fate.iter().filter(|f| f.as_str() == "survived").count() as u64;
+    let survivors = fate.iter().filter(|f| Fate::name_is_present(f)).count() as u64;
     let regimes = count(d.collisions.texts("regime").iter().map(String::as_str));
     let (st, pred, sph) = (
         d.impacts.texts("status"),

@@ -8,7 +8,7 @@
 //!                            n_planets, n_disc_outputs
 //! /planets            attrs: phase_codes = "0 solid, 1 attached, 2 detached",
 //!                            fate_codes = "0 survived, 1 merged, 2 destroyed,
-//!                                          3 collided_with_star, 4 ejected"
+//!                                          3 collided_with_star, 4 ejected, 5 close_in"
 //! /planets/<name>     attrs: n_points
 //!     t       [n] f64  units = "yr"
 //!     m_core  [n] f64  units = "M_earth"

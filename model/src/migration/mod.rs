@@ -210,6 +210,7 @@ impl Timescales {
             tau_a: some(self.tau_a),
             tau_e: some(self.tau_e),
             tau_i: some(self.tau_i),
+            inner_edge: None,
         }
     }
 }

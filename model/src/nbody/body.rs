@@ -27,6 +27,10 @@ pub struct Damping {
     pub tau_e: Option<f64>,
     /// Inclination damping time scale in yr (> 0).
     pub tau_i: Option<f64>,
+    /// The disc's inner edge r_in in AU: the forces are tapered to zero there
+    /// ([`super::inner_edge`]); None: no taper.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inner_edge: Option<f64>,
 }
 
 impl Damping {

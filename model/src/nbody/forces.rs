@@ -47,6 +47,8 @@ pub struct Forces {
     pub gm: Vec<f64>,
     /// Inverse disc time scales per body (1/yr): (1/τ_a, 1/τ_e, 1/τ_i), 0 where off.
     inv_tau: Vec<[f64; 3]>,
+    /// Inner edge of the disc per body, AU (0: no taper), [`super::inner_edge`].
+    edge: Vec<f64>,
     /// True if any disc force acts, i.e. the accelerations depend on velocities.
     pub velocity_dependent: bool,
 }
@@ -67,8 +69,27 @@ impl Forces {
             gm0: G_AU_MSUN_YR * star.mass,
             gm: bodies.iter().map(|b| G_AU_MSUN_YR * b.mass).collect(),
             inv_tau,
+            edge: bodies
+                .iter()
+                .map(|b| b.damping.inner_edge.unwrap_or(0.0))
+                .collect(),
             velocity_dependent,
         }
+    }
+
+    /// Inverse time scales of body `i` at `x` (AU), `v` (AU/yr), tapered at the disc's inner
+    /// edge by its osculating semi-major axis (its distance when unbound), decision F16.
+    fn inv_tau_at(&self, i: usize, x: Vec3, v: Vec3) -> [f64; 3] {
+        let t = self.inv_tau[i];
+        let r_in = self.edge[i];
+        if r_in == 0.0 || t == [0.0; 3] {
+            return t;
+        }
+        let r = vec3::norm(x);
+        let inv_a = 2.0 / r - vec3::norm2(v) / (self.gm0 + self.gm[i]);
+        let a = if inv_a > 0.0 { 1.0 / inv_a } else { r };
+        let s = super::inner_edge::taper(a, r_in);
+        [s * t[0], s * t[1], s * t[2]]
     }
 
     /// Number of bodies.
@@ -129,10 +150,11 @@ impl Forces {
         }
     }
 
-    /// Add the disc forces (4.7)–(4.9) in heliocentric coordinates to `a`.
+    /// Add the disc forces (4.7)–(4.9) in heliocentric coordinates to `a`, tapered at the
+    /// disc's inner edge.
     pub fn add_disc(&self, x: &[Vec3], v: &[Vec3], a: &mut [Vec3]) {
         for i in 0..x.len() {
-            let [ia, ie, ii] = self.inv_tau[i];
+            let [ia, ie, ii] = self.inv_tau_at(i, x[i], v[i]);
             if ia != 0.0 {
                 a[i] = vec3::axpy(a[i], -0.5 * ia, v[i]);
             }
@@ -193,13 +215,14 @@ impl Forces {
     /// with positions `x` (AU) held fixed: the operator-split form used by the symplectic
     /// integrators. At fixed x the disc acceleration is linear in v, a = −A v, so the kick
     /// is the Cayley map v' = (I + hA/2)⁻¹ (I − hA/2) v: time-symmetric, second order and
-    /// stable for any h/τ.
+    /// stable for any h/τ. The inner-edge taper (of the osculating a) is taken at the
+    /// velocity before the kick; it varies only within the thin taper zone.
     pub fn disc_kick(&self, x: &[Vec3], v: &mut [Vec3], h: f64) {
         if !self.velocity_dependent {
             return;
         }
         for i in 0..x.len() {
-            let [ia, ie, ii] = self.inv_tau[i];
+            let [ia, ie, ii] = self.inv_tau_at(i, x[i], v[i]);
             if ia == 0.0 && ie == 0.0 && ii == 0.0 {
                 continue;
             }

@@ -6,6 +6,7 @@
 //! Units everywhere: AU, M_sun and the Gaussian year (365.2568983 d) with G = 4π² exactly;
 //! velocities in AU/yr.
 
+pub mod averaged;
 pub mod body;
 pub mod bs;
 pub mod contact;
@@ -15,6 +16,7 @@ pub mod events;
 pub mod forces;
 pub mod hybrid;
 pub mod ias15;
+pub mod inner_edge;
 pub mod integrator;
 pub mod kepler;
 mod landing;

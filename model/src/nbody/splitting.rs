@@ -61,12 +61,15 @@ pub fn kepler_drift(
     }
 }
 
-/// Pairwise interaction accelerations, remembered with the positions and the excluded
+/// Pairwise interaction accelerations, remembered with the masses, positions and excluded
 /// pairs they were computed for. The kick that ends one step and the one that starts the
 /// next act at the same positions; reusing the result halves the force evaluations and,
-/// being the same arithmetic, cannot change a bit of the result.
+/// being the same arithmetic, cannot change a bit of the result. The masses are part of the
+/// key because they change between integration calls at unchanged positions (a formation
+/// step's growth).
 #[derive(Debug, Clone, Default)]
 pub struct KickCache {
+    gm: Vec<f64>,
     x: Vec<Vec3>,
     excluded: Vec<(usize, usize)>,
     a: Vec<Vec3>,
@@ -75,7 +78,8 @@ pub struct KickCache {
 impl KickCache {
     /// Interaction accelerations at `x` without the `excluded` pairs (sorted, i < j).
     pub fn accel(&mut self, f: &Forces, x: &[Vec3], excluded: &[(usize, usize)]) -> &[Vec3] {
-        if self.x.as_slice() != x || self.excluded.as_slice() != excluded {
+        if self.gm != f.gm || self.x.as_slice() != x || self.excluded.as_slice() != excluded {
+            self.gm.clone_from(&f.gm);
             self.x.clear();
             self.x.extend_from_slice(x);
             self.excluded.clear();
@@ -94,5 +98,38 @@ impl KickCache {
 pub fn kick(u: &mut [Vec3], a: &[Vec3], h: f64) {
     for (ui, ai) in u.iter_mut().zip(a) {
         *ui = vec3::axpy(*ui, h, *ai);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nbody::{Body, Star};
+
+    /// New masses at the same positions (the start of a formation step after growth) give
+    /// new accelerations, not the remembered ones.
+    #[test]
+    fn the_kick_cache_follows_the_masses() {
+        let star = Star {
+            mass: 1.0,
+            radius: 0.0,
+        };
+        let body = |name: &str, m: f64, x: f64| Body {
+            name: name.into(),
+            mass: m,
+            radius: 0.0,
+            x: [x, 0.0, 0.0],
+            v: [0.0, 6.0, 0.0],
+            damping: Default::default(),
+        };
+        let x = [[1.0, 0.0, 0.0], [1.5, 0.0, 0.0]];
+        let mut cache = KickCache::default();
+        let light = Forces::new(&star, &[body("a", 1e-6, 1.0), body("b", 1e-6, 1.5)]);
+        let a_light = cache.accel(&light, &x, &[]).to_vec();
+        let heavy = Forces::new(&star, &[body("a", 2e-6, 1.0), body("b", 3e-6, 1.5)]);
+        let a_heavy = cache.accel(&heavy, &x, &[]).to_vec();
+        let mut fresh = KickCache::default();
+        assert_eq!(a_heavy, fresh.accel(&heavy, &x, &[]));
+        assert_ne!(a_heavy, a_light);
     }
 }

@@ -14,7 +14,8 @@ use super::gas;
 use super::track::{Phase, TrackPoint};
 use crate::disc::solids::PlanetesimalParams;
 use crate::disc::{Disc, Local};
-use crate::units::{AU_CM, G_CGS, M_EARTH_KG, M_SUN_G, YEAR_S};
+use crate::nbody::{averaged, Damping};
+use crate::units::{AU_CM, G_AU_MSUN_YR, G_CGS, M_EARTH_KG, M_SUN_G, YEAR_S};
 use serde::{Deserialize, Serialize};
 
 /// One Earth mass in g.
@@ -321,9 +322,12 @@ impl Planet {
         let mut next = self.clone();
         let dts = dt * YEAR_S;
         let m_star = disc.params().m_star * M_SUN_G;
-        let local = disc
-            .local(self.a)
-            .ok_or(GrowthError::OutsideDisc { a: self.a })?;
+        let Some(local) = disc.local(self.a) else {
+            if self.a < disc.params().r_in {
+                return Ok((self.inside_inner_edge(dt), 0.0));
+            }
+            return Err(GrowthError::OutsideDisc { a: self.a });
+        };
         let a_cm = self.a * AU_CM;
         let omega = libm::sqrt(G_CGS * m_star / (a_cm * a_cm * a_cm));
         let m_t = self.m_total();
@@ -545,18 +549,24 @@ impl Planet {
             );
         }
 
-        // Orbit: a ∝ exp(−t/τ_a), e ∝ exp(−t/τ_e), i ∝ exp(−t/τ_i) over the step.
+        // Orbit: the orbit-averaged laws of the disc forces, tapered at the inner edge, so
+        // an inward migrator parks there (a ∝ exp(−t/τ_a) away from it).
         if let Some(o) = orbit {
-            let decay = |tau: f64| {
-                if tau.is_finite() && tau != 0.0 {
-                    libm::exp(-dt / tau)
-                } else {
-                    1.0
-                }
+            let some = |t: f64| (t.is_finite() && t != 0.0).then_some(t);
+            let d = Damping {
+                tau_a: some(o.tau_a),
+                tau_e: some(o.tau_e),
+                tau_i: some(o.tau_i),
+                inner_edge: Some(disc.params().r_in),
             };
-            next.a = self.a * decay(o.tau_a);
-            next.e = self.e * decay(o.tau_e);
-            next.i = self.i * decay(o.tau_i);
+            let start = averaged::Orbit {
+                a: self.a,
+                e: self.e,
+                inc: self.i,
+            };
+            let mu = G_AU_MSUN_YR * (disc.params().m_star + m_t / M_SUN_G);
+            let (end, _) = averaged::evolve(start, &d, mu, dt);
+            (next.a, next.e, next.i) = (end.a, end.e, end.inc);
         }
 
         next.t = self.t + dt;
@@ -574,6 +584,25 @@ impl Planet {
             .max((next.m_total() - m_t - reset).abs() / m_t)
             .max((next.a - self.a).abs() / self.a);
         Ok((next, change))
+    }
+}
+
+impl Planet {
+    /// A step of `dt` yr inside the disc's inner edge: no gas and no planetesimals there, so
+    /// nothing is accreted and nothing migrates [E17 §5.2]; an envelope keeps its mass and
+    /// counts as detached (as where the gas is gone).
+    fn inside_inner_edge(&self, dt: f64) -> Planet {
+        let mut next = self.clone();
+        next.t = self.t + dt;
+        next.rates = Rates {
+            zone_lo: self.a,
+            zone_hi: self.a,
+            ..Rates::default()
+        };
+        if self.structure.is_some() {
+            next.phase = Phase::Detached;
+        }
+        next
     }
 }
 

@@ -35,8 +35,10 @@
 //! M = 120.0                 # mean anomaly, degrees
 //! ```
 //!
-//! Optional keys: `[solids]` `planetesimal_density` (g cm⁻³); `[nbody]` `dt` (yr, hybrid;
-//! default 1/30 of the innermost initial period), `epsilon` (ias15, bs), `r_eject` (AU, 100),
+//! Optional keys: `[solids]` `planetesimal_density` (g cm⁻³); `[nbody]` `dt_fraction`
+//! (hybrid: its step as a fraction of the shortest current pericentre passage time, set at
+//! every formation step; default 1/30), `dt` (yr; hybrid: a fixed step instead; ias15, bs:
+//! the first trial step, default 1/30 of the innermost initial period), `epsilon` (ias15, bs), `r_eject` (AU, 100),
 //! `star_radius` (AU, 0.005); `[steps]` `dt_min`, `dt_max`, `encounter_dt` (yr),
 //! `rel_change`, `encounter_hill`; `[[embryo]]` `name` (default `e<k>`), `mass` (M⊕, 0.0123),
 //! `e`, `inc`, `Omega`, `omega`, `M` (degrees); `[sph]` the SPH hand-off policy
@@ -55,6 +57,7 @@ use crate::run::{Progress, RunError};
 use crate::system::steps::StepControl;
 use crate::system::{
     Config, Embryo, FormationResult, NbodyConfig, Physics, SystemRun, DEFAULT_CONTINUATION,
+    DEFAULT_DT_FRACTION,
 };
 use crate::units::G_AU_MSUN_YR;
 use serde::de::{Error as _, IntoDeserializer};
@@ -89,6 +92,7 @@ struct NbodyToml {
     integrator: Option<IntegratorName>,
     collision_model: Option<CollisionModel>,
     dt: Option<f64>,
+    dt_fraction: Option<f64>,
     epsilon: Option<f64>,
     r_eject: Option<f64>,
     star_radius: Option<f64>,
@@ -254,7 +258,32 @@ impl FormationScene {
         }
         let eps = n.epsilon.expect("canonical");
         check("nbody.epsilon", eps, eps > 0.0 && eps < 1.0, "(0, 1)")?;
-        let dt = n.dt.expect("canonical");
+        let name = n.integrator.expect("canonical");
+        let hybrid = name == IntegratorName::Hybrid;
+        let dt_fraction = match (n.dt, n.dt_fraction) {
+            (Some(_), Some(f)) => {
+                return Err(SceneError::invalid(
+                    "nbody.dt_fraction",
+                    f.to_string(),
+                    "absent when nbody.dt is given (a fixed step)",
+                ))
+            }
+            (None, Some(f)) if !hybrid => {
+                return Err(SceneError::invalid(
+                    "nbody.dt_fraction",
+                    f.to_string(),
+                    "absent unless nbody.integrator = \"hybrid\"",
+                ))
+            }
+            (_, f) => f,
+        };
+        if let Some(f) = dt_fraction {
+            check("nbody.dt_fraction", f, f > 0.0 && f <= 1.0, "(0, 1]")?;
+        }
+        // The first step (the hybrid's is set afresh at every formation step).
+        let dt = n
+            .dt
+            .unwrap_or_else(|| dt_fraction.unwrap_or(DEFAULT_DT_FRACTION) * shortest_period(r, disc.m_star));
         check("nbody.dt", dt, dt > 0.0, "> 0 yr")?;
         let r_eject = n.r_eject.expect("canonical");
         check(
@@ -270,7 +299,7 @@ impl FormationScene {
             star_radius >= 0.0 && star_radius < disc.r_in,
             "[0, disc.r_in) AU",
         )?;
-        let integrator = n.integrator.expect("canonical").build(&Setup {
+        let integrator = name.build(&Setup {
             bodies: embryos.len(),
             epsilon: Some(eps),
             dt,
@@ -291,6 +320,7 @@ impl FormationScene {
                 integrator,
                 collision_model: n.collision_model.expect("canonical"),
                 r_eject,
+                dt_fraction,
                 sph: match &r.sph {
                     Some(p) => {
                         p.validate()?;
@@ -386,23 +416,28 @@ fn canonical(mut r: SceneToml) -> Result<SceneToml, SceneError> {
         e.omega.get_or_insert(0.0);
         e.mean_anomaly.get_or_insert(0.0);
     }
-    let a_min = r.embryo.iter().map(|e| e.a).fold(f64::INFINITY, f64::min);
-    let period = if a_min > 0.0 && a_min.is_finite() {
-        std::f64::consts::TAU * libm::sqrt(a_min * a_min * a_min / (G_AU_MSUN_YR * params.m_star))
-    } else {
-        1.0
-    };
+    let period = shortest_period(&r, params.m_star);
     let n = r.nbody.get_or_insert(NbodyToml {
         integrator: None,
         collision_model: None,
         dt: None,
+        dt_fraction: None,
         epsilon: None,
         r_eject: None,
         star_radius: None,
     });
     let integrator = *n.integrator.get_or_insert(IntegratorName::Hybrid);
     n.collision_model.get_or_insert(CollisionModel::Ls2012);
-    n.dt.get_or_insert(period / 30.0);
+    if integrator == IntegratorName::Hybrid {
+        // The hybrid follows the system: a fraction of the shortest current pericentre
+        // passage time, unless a fixed step is given.
+        if n.dt.is_none() {
+            n.dt_fraction.get_or_insert(DEFAULT_DT_FRACTION);
+        }
+    } else if n.dt_fraction.is_none() {
+        // The first trial step of the adaptive integrators.
+        n.dt.get_or_insert(DEFAULT_DT_FRACTION * period);
+    }
     n.epsilon.get_or_insert(integrator.default_epsilon());
     n.r_eject.get_or_insert(100.0);
     n.star_radius.get_or_insert(0.005);
@@ -414,6 +449,16 @@ fn canonical(mut r: SceneToml) -> Result<SceneToml, SceneError> {
     s.encounter_hill.get_or_insert(d.encounter_hill);
     s.encounter_dt.get_or_insert(d.encounter_dt);
     Ok(r)
+}
+
+/// The shortest initial orbital period of the embryos, yr (1 without a finite one).
+fn shortest_period(r: &SceneToml, m_star: f64) -> f64 {
+    let a_min = r.embryo.iter().map(|e| e.a).fold(f64::INFINITY, f64::min);
+    if a_min > 0.0 && a_min.is_finite() && m_star > 0.0 {
+        std::f64::consts::TAU * libm::sqrt(a_min * a_min * a_min / (G_AU_MSUN_YR * m_star))
+    } else {
+        1.0
+    }
 }
 
 /// A resumable formation run (the scene layer's wrapper of [`SystemRun`]).

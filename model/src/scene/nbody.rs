@@ -396,6 +396,7 @@ impl NbodyScene {
                         tau_a: b.tau_a,
                         tau_e: b.tau_e,
                         tau_i: b.tau_i,
+                        inner_edge: None,
                     },
                 }
             })

@@ -339,7 +339,7 @@ pub struct PlanetResult {
     pub crossover: Option<Crossover>,
     /// Time reached, yr.
     pub t: f64,
-    /// Why the run stopped: t_end | dispersed | inner_edge (None while running).
+    /// Why the run stopped: t_end | disc_dispersed (None while running).
     pub stop: Option<String>,
     /// Accepted planet steps.
     pub steps: u64,
@@ -390,8 +390,9 @@ impl PlanetRun {
 impl RunKind for PlanetRun {
     type Result = PlanetResult;
 
-    /// Advances by at most `max_steps` planet steps; `done` at t_end, when an evolving
-    /// disc has dispersed, or when the planet reached the disc's inner edge.
+    /// Advances by at most `max_steps` planet steps; `done` at t_end or when an evolving
+    /// disc has dispersed. A planet migrating inward parks at the disc's inner edge (the
+    /// disc forces taper to zero there, `nbody::inner_edge`) and keeps growing.
     fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
         let mut steps = 0;
         while self.stop.is_none() && steps < max_steps {
@@ -440,12 +441,6 @@ impl RunKind for PlanetRun {
                 if got < self.planet.m_core - before {
                     self.planet.m_core = before + got;
                 }
-            }
-            // No gas and no migration inside the disc's inner edge [E17 §5.2].
-            let r_in = self.scene.disc.r_in;
-            if self.planet.a <= r_in * 1.01 {
-                self.planet.a = r_in * 1.01;
-                self.stop = Some("inner_edge".into());
             }
             self.track.push(self.planet.track_point(tau_mig));
             if self.crossover.is_none()

@@ -132,7 +132,7 @@ impl SystemRun {
             *r = record(name, p, formed, from);
             r.t = t;
             r.fate = fate;
-            if fate != Fate::Survived {
+            if !fate.is_present() {
                 let r = r.clone();
                 self.tracks.push(&r);
             }

@@ -7,6 +7,9 @@ use super::*;
 /// [E17 §5.2]; long-term evolution is a separate study there.
 pub const DEFAULT_CONTINUATION: f64 = 0.0;
 
+/// Default hybrid step as a fraction of the shortest current pericentre passage time.
+pub const DEFAULT_DT_FRACTION: f64 = 1.0 / 30.0;
+
 /// Hard end of a run without `t_end` whose disc never disperses, yr.
 pub const T_MAX: f64 = 1e8;
 
@@ -44,6 +47,10 @@ pub struct NbodyConfig {
     pub collision_model: CollisionModel,
     /// Ejection distance, AU.
     pub r_eject: f64,
+    /// Hybrid step as a fraction of the shortest current pericentre passage time, set at
+    /// every formation step (decision N13); None: the integrator's own fixed step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_fraction: Option<f64>,
     /// SPH hand-off policy (None or mode off: the collision model settles every collision).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sph: Option<SphPolicy>,

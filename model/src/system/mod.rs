@@ -17,6 +17,8 @@
 pub mod budget;
 mod collisions;
 mod config;
+#[cfg(test)]
+mod edge_tests;
 mod grow;
 mod physics;
 mod records;
@@ -31,7 +33,7 @@ use crate::disc::{Disc, DiscParams, Forcing, Taken};
 use crate::impact::{ImpactRequest, Resolution, SphHandOff, SphPolicy};
 use crate::migration;
 use crate::nbody::elements::{self, Elements};
-use crate::nbody::kepler;
+use crate::nbody::{averaged, inner_edge, kepler};
 use crate::nbody::simulation::Simulation;
 use crate::nbody::{
     Body, Damping, Envelope, EventKind, Integrate, Integrator, NbodyRun, SphNote, Star,
@@ -46,7 +48,9 @@ use std::time::Instant;
 use steps::StepControl;
 use tracks::Tracks;
 
-pub use config::{Config, Embryo, NbodyConfig, DEFAULT_CONTINUATION, LIFETIME_GUESS, T_MAX};
+pub use config::{
+    Config, Embryo, NbodyConfig, DEFAULT_CONTINUATION, DEFAULT_DT_FRACTION, LIFETIME_GUESS, T_MAX,
+};
 /// Which parts run: the population spec's toggles, one type for both (a part switched off is
 /// never built or evaluated).
 pub use physics::Physics;
@@ -61,8 +65,27 @@ use grow::grow;
 enum StepState {
     /// Between steps.
     Idle,
-    /// Growth and disc done; the N-body runs to `t_target` yr.
-    Nbody { t_target: f64 },
+    /// Growth and disc done; the bodies move to `t_target` yr along `path`.
+    Nbody {
+        t_target: f64,
+        #[serde(default)]
+        path: Path,
+    },
+}
+
+/// How the bodies move over one formation step: chosen once at the step's start from the
+/// state then, so that where a slice ends (a checkpoint, an SPH hand-off) never changes the
+/// arithmetic (decision N17).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Path {
+    /// The N-body integrator.
+    #[default]
+    Nbody,
+    /// One body without disc forces: its Kepler orbit.
+    Kepler,
+    /// One body under disc forces: the orbit-averaged laws of the forces.
+    Averaged,
 }
 
 /// A resumable formation run.
@@ -94,6 +117,11 @@ pub struct SystemRun {
     tracks: Tracks,
     #[serde(skip)]
     timing: Timing,
+    /// Tests only: disc forces prescribed in place of the migration model's (a set-up
+    /// without the disc's own torque structure).
+    #[cfg(test)]
+    #[serde(skip)]
+    prescribed: Option<Damping>,
 }
 
 fn numerical(e: impl std::fmt::Display) -> RunError {
@@ -214,6 +242,8 @@ impl SystemRun {
             t_dispersed: None,
             tracks,
             timing: Timing::default(),
+            #[cfg(test)]
+            prescribed: None,
         })
     }
 
@@ -225,6 +255,11 @@ impl SystemRun {
     /// The planets' tracks and the disc snapshots so far.
     pub fn tracks(&self) -> &Tracks {
         &self.tracks
+    }
+
+    /// The N-body integrator with its counters (benchmarks).
+    pub fn integrator(&self) -> &Integrator {
+        &self.nbody.sim.integrator
     }
 
     /// Wall time by component since this value was built or deserialised, s.
@@ -331,8 +366,8 @@ impl SystemRun {
                     self.begin_step(t_end)?;
                     budget -= 1;
                 }
-                StepState::Nbody { t_target } => {
-                    let used = self.run_nbody(t_target, budget)?;
+                StepState::Nbody { t_target, path } => {
+                    let used = self.run_nbody(t_target, path, budget)?;
                     budget -= used.min(budget);
                 }
             }
@@ -389,6 +424,7 @@ impl SystemRun {
             self.gas_rate = Some(((m0 - disc.gas_mass()) / (m0 * dt)).abs());
         }
         let m_star = self.config.disc.m_star;
+        let r_in = self.config.disc.r_in;
         let (mig, damp) = (ph.migration, ph.damping);
         let start = (self.disc.is_some() && (mig || damp)).then(Instant::now);
         let damping: Vec<Damping> = match &self.disc {
@@ -396,9 +432,14 @@ impl SystemRun {
                 .planets
                 .iter()
                 .map(|(name, p)| {
+                    // Inside the inner edge there is no gas: no disc force [E17 §5.2].
                     let Some(local) = disc.local(p.a) else {
                         return Ok(Damping::default());
                     };
+                    #[cfg(test)]
+                    if let Some(d) = self.prescribed {
+                        return Ok(d);
+                    }
                     let input = migration::Input {
                         m_planet: p.m_total() / M_SUN_G,
                         m_star,
@@ -414,6 +455,7 @@ impl SystemRun {
                                 tau_a: d.tau_a.filter(|_| mig),
                                 tau_e: d.tau_e.filter(|_| damp),
                                 tau_i: d.tau_i.filter(|_| damp),
+                                inner_edge: Some(r_in),
                             }
                         })
                         .map_err(|e| numerical(format!("migration of {name}: {e}")))
@@ -453,34 +495,113 @@ impl SystemRun {
                 )
             })
             .collect();
-        self.state = StepState::Nbody { t_target };
+        self.set_hybrid_step();
+        let path = self.choose_path(t_target);
+        self.state = StepState::Nbody { t_target, path };
         Ok(())
     }
 
-    /// Step 5–6: the N-body to `t_target` within `budget` steps; returns the steps used.
-    fn run_nbody(&mut self, t_target: f64, budget: u64) -> Result<u64, RunError> {
+    /// The hybrid step for this formation step: `dt_fraction` of the shortest current
+    /// pericentre passage time 2π √(q³/μ) (q = a(1 − e); |r| for an unbound body), fixed
+    /// within the step (decision N13).
+    fn set_hybrid_step(&mut self) {
+        let Some(f) = self.config.nbody.dt_fraction else {
+            return;
+        };
+        let sim = &mut self.nbody.sim;
+        let Integrator::Hybrid(h) = &mut sim.integrator else {
+            return;
+        };
+        let m_star = sim.star.mass;
+        let shortest = sim
+            .bodies
+            .iter()
+            .map(|b| passage_time(G_AU_MSUN_YR * (m_star + b.mass), b.x, b.v))
+            .fold(f64::INFINITY, f64::min);
+        if shortest.is_finite() && shortest > 0.0 {
+            h.dt = f * shortest;
+        }
+    }
+
+    /// How the bodies move over the step to `t_target` (decided here, at its start).
+    fn choose_path(&self, t_target: f64) -> Path {
+        let sim = &self.nbody.sim;
+        if !self.config.skips || sim.bodies.len() != 1 {
+            return Path::Nbody;
+        }
+        if sim.bodies[0].damping.is_none() {
+            if self.kepler_safe() {
+                return Path::Kepler;
+            }
+            return Path::Nbody;
+        }
+        match self.averaged_end(t_target) {
+            Some(_) => Path::Averaged,
+            None => Path::Nbody,
+        }
+    }
+
+    /// The lone body's state at `t_target` by the orbit-averaged laws of its disc forces,
+    /// when its orbit stays between the star and the ejection distance; None otherwise.
+    fn averaged_end(&self, t_target: f64) -> Option<(crate::vec3::Vec3, crate::vec3::Vec3)> {
+        let sim = &self.nbody.sim;
+        let b = &sim.bodies[0];
+        let mu = G_AU_MSUN_YR * (sim.star.mass + b.mass);
+        let el = elements::from_cartesian(mu, b.x, b.v);
+        let start = averaged::Orbit {
+            a: el.a,
+            e: el.e,
+            inc: el.inc,
+        };
+        if !(el.e < 1.0 && el.a > 0.0) {
+            return None;
+        }
+        let (end, phase) = averaged::evolve(start, &b.damping, mu, t_target - sim.t);
+        let safe = |o: &averaged::Orbit| {
+            o.e < 1.0 && o.a * (1.0 - o.e) > sim.star.radius && o.a * (1.0 + o.e) < sim.r_eject
+        };
+        if !(safe(&start) && safe(&end)) {
+            return None;
+        }
+        let el = Elements {
+            a: end.a,
+            e: end.e,
+            inc: end.inc,
+            mean_anomaly: libm::fmod(el.mean_anomaly + phase, std::f64::consts::TAU),
+            ..el
+        };
+        Some(elements::to_cartesian(mu, &el))
+    }
+
+    /// Step 5–6: the bodies to `t_target` along `path`, the N-body within `budget` steps;
+    /// returns the steps used.
+    fn run_nbody(&mut self, t_target: f64, path: Path, budget: u64) -> Result<u64, RunError> {
         let n = self.nbody.sim.bodies.len();
         let used = if n == 0 {
             self.skips.no_bodies += 1;
             self.nbody.sim.t = t_target;
             1
-        } else if self.config.skips
-            && n == 1
-            && self.nbody.sim.bodies[0].damping.is_none()
-            && self.kepler_safe()
-        {
-            // One body, no disc force, an orbit that neither reaches the star nor the
-            // ejection distance: the Kepler orbit is exact.
-            self.skips.single_body += 1;
+        } else if path != Path::Nbody {
             let h = self.nbody.sim.integrator.dt();
             if h > 0.0 {
                 self.skips.single_body_steps_saved +=
                     libm::ceil((t_target - self.nbody.sim.t) / h) as u64;
             }
+            let end = if path == Path::Kepler {
+                // One body, no disc force, an orbit that neither reaches the star nor the
+                // ejection distance: the Kepler orbit is exact.
+                self.skips.single_body += 1;
+                let sim = &self.nbody.sim;
+                let b = &sim.bodies[0];
+                let mu = G_AU_MSUN_YR * (sim.star.mass + b.mass);
+                kepler::propagate(mu, b.x, b.v, t_target - sim.t)
+            } else {
+                self.skips.single_body_averaged += 1;
+                self.averaged_end(t_target)
+                    .expect("the averaged path was chosen from this state")
+            };
             let sim = &mut self.nbody.sim;
-            let b = &mut sim.bodies[0];
-            let mu = G_AU_MSUN_YR * (sim.star.mass + b.mass);
-            (b.x, b.v) = kepler::propagate(mu, b.x, b.v, t_target - sim.t);
+            (sim.bodies[0].x, sim.bodies[0].v) = end;
             sim.t = t_target;
             1
         } else {
@@ -530,8 +651,14 @@ impl SystemRun {
         self.t = t_target;
         self.steps += 1;
         self.state = StepState::Idle;
+        let close_in = inner_edge::zone_outer(self.config.disc.r_in);
         for (name, p) in self.planets.clone() {
-            self.update_record(&name, &p, t_target, Fate::Survived);
+            let fate = if p.a <= close_in {
+                Fate::CloseIn
+            } else {
+                Fate::Survived
+            };
+            self.update_record(&name, &p, t_target, fate);
         }
         self.tracks.sample_planets(self.t, &self.records, false);
         if let Some(disc) = &self.disc {
@@ -566,4 +693,17 @@ impl SystemRun {
             nbody_steps: self.nbody.sim.steps,
         }
     }
+}
+
+/// The time scale of a body's closest approach to the star, yr: 2π √(q³/μ) at its pericentre
+/// q = a(1 − e) (the period for a circular orbit), or at its distance now when unbound;
+/// `mu` = G(M_* + m) in AU³ yr⁻².
+fn passage_time(mu: f64, x: crate::vec3::Vec3, v: crate::vec3::Vec3) -> f64 {
+    let el = elements::from_cartesian(mu, x, v);
+    let r = if el.e < 1.0 && el.a > 0.0 {
+        el.a * (1.0 - el.e)
+    } else {
+        crate::vec3::norm(x)
+    };
+    std::f64::consts::TAU * libm::sqrt(r * r * r / mu)
 }

@@ -17,6 +17,10 @@ pub enum Fate {
     CollidedWithStar,
     /// Left the system.
     Ejected,
+    /// Still orbiting at the end, at or inside the disc's inner edge (a ≤ r_in (1 + w), w
+    /// the taper width of the disc forces): the thesis' "close-in (inside the disc)" planets
+    /// [E17 Table 5.1] (decision F17).
+    CloseIn,
 }
 
 impl Fate {
@@ -28,16 +32,28 @@ impl Fate {
             Fate::Destroyed => "destroyed",
             Fate::CollidedWithStar => "collided_with_star",
             Fate::Ejected => "ejected",
+            Fate::CloseIn => "close_in",
         }
     }
 
+    /// True for the fates of a body still in the system at the end (survived, close_in).
+    pub fn is_present(self) -> bool {
+        matches!(self, Fate::Survived | Fate::CloseIn)
+    }
+
+    /// [`Fate::is_present`] of a fate as written in tables ([`Fate::name`]).
+    pub fn name_is_present(name: &str) -> bool {
+        Fate::ALL.iter().any(|f| f.name() == name && f.is_present())
+    }
+
     /// Every fate, in code order.
-    pub const ALL: [Fate; 5] = [
+    pub const ALL: [Fate; 6] = [
         Fate::Survived,
         Fate::Merged,
         Fate::Destroyed,
         Fate::CollidedWithStar,
         Fate::Ejected,
+        Fate::CloseIn,
     ];
 
     /// Small integer code for tables (HDF5 tracks): the index in [`Fate::ALL`].
@@ -114,6 +130,10 @@ pub struct Skips {
     /// N-body steps the single-body skips replaced (step-count estimate: the skipped time over
     /// the integrator's step then).
     pub single_body_steps_saved: u64,
+    /// Steps with a single body under disc forces: the orbit-averaged laws of the forces
+    /// instead of the N-body (`nbody::averaged`).
+    #[serde(default)]
+    pub single_body_averaged: u64,
     /// Steps with no body left: no N-body at all.
     pub no_bodies: u64,
     /// Pair checks in the N-body where the two bodies were too far apart to touch within the

@@ -36,6 +36,7 @@ fn config(t_end: f64, embryos: Vec<Embryo>) -> Config {
             integrator: Integrator::Hybrid(Hybrid::new(0.2, ias15::DEFAULT_EPSILON)),
             collision_model: CollisionModel::Ls2012,
             r_eject: 100.0,
+            dt_fraction: None,
             sph: None,
         },
         embryos,

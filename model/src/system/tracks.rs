@@ -107,7 +107,7 @@ impl Tracks {
     /// with `force`.
     pub fn sample_planets(&mut self, t: f64, records: &[PlanetRecord], force: bool) {
         if force || t >= self.next_planet {
-            for r in records.iter().filter(|r| r.fate == Fate::Survived) {
+            for r in records.iter().filter(|r| r.fate.is_present()) {
                 self.push(r);
             }
             self.next_planet = next_mark(self.next_planet, t, PLANET_PER_DECADE);
