@@ -26,7 +26,7 @@ use model::nbody::Integrator;
 use model::planet::growth::{Params as GrowthParams, M_EARTH_G};
 use model::population::{sample_system, stats, PopulationSpec, SystemDraw};
 use model::system::steps::StepControl;
-use model::system::{Config, Embryo, Fate, NbodyConfig, SystemRun, Timing};
+use model::system::{Config, Embryo, NbodyConfig, SystemRun, Timing};
 use model::units::{G_AU_MSUN_YR, M_SUN_G};
 use plot::{self, Scale, Series};
 use rayon::prelude::*;

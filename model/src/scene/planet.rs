@@ -624,6 +624,30 @@ mod tests {
         assert!(tr[1..].iter().all(|p| p.tau_mig.is_some()));
     }
 
+    /// Issue 17 item 1: on the initial disc profile (held fixed: no surface-density rise at
+    /// the edge, hence no trap) an inward migrator parks at the inner edge within 1 % and the
+    /// run goes on to its end.
+    #[test]
+    fn an_inward_migrator_parks_at_the_inner_edge_and_the_run_goes_on() {
+        let text = short()
+            .replace("a = 5.2 ", "a = 0.3 ")
+            .replace("core_mass = 0.0123", "core_mass = 5.0")
+            .replace("disc_evolves = true", "disc_evolves = false")
+            .replace("t_end = 2.0e5", "t_end = 1.0e5");
+        let scene = Scene::from_toml_str(&text).unwrap();
+        let mut run = scene.start();
+        while !run.advance(u64::MAX).unwrap().done {}
+        let SceneRun::Planet(p) = &run else {
+            panic!("not a planet run")
+        };
+        let r = p.result();
+        assert_eq!(r.stop.as_deref(), Some("t_end"), "{r:?}");
+        assert_eq!(r.t, 1.0e5);
+        let a_min = p.track().iter().map(|x| x.a).fold(f64::INFINITY, f64::min);
+        assert!(a_min >= 0.1, "{a_min}");
+        assert!(r.final_state.a <= 0.101, "{r:?}");
+    }
+
     #[test]
     fn fixed_disc_and_no_migration_keep_the_disc_and_the_orbit() {
         let text = short()
