@@ -78,7 +78,7 @@ const FINE: Accuracy = Accuracy {
 
 /// The run configuration of one sampled system (the formation scene's defaults otherwise:
 /// star radius 0.005 AU, r_eject 100 AU, `ls2012`).
-fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool) -> Config {
+fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool, fixed_step: bool) -> Config {
     let disc = draw.disc.clone();
     let mut growth = GrowthParams::default();
     growth.planetesimal.radius = disc.planetesimal_radius * 100.0;
@@ -124,7 +124,7 @@ fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool) -> Config {
             integrator: Integrator::Hybrid(Hybrid::new(period / acc.steps_per_orbit, acc.epsilon)),
             collision_model: CollisionModel::Ls2012,
             r_eject: 100.0,
-            dt_fraction: Some(1.0 / acc.steps_per_orbit),
+            dt_fraction: (!fixed_step).then_some(1.0 / acc.steps_per_orbit),
             sph: None,
         },
         embryos,
@@ -160,10 +160,7 @@ fn run(cfg: Config, log_every: f64) -> Result<Finished> {
             eprintln!(
                 "  t = {:.4e} yr, {} bodies, {:.0} s",
                 p.t,
-                run.records()
-                    .iter()
-                    .filter(|r| r.fate.is_present())
-                    .count(),
+                run.records().iter().filter(|r| r.fate.is_present()).count(),
                 start.elapsed().as_secs_f64()
             );
         }
@@ -268,7 +265,16 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
         }
         let name = if skips { "skips on" } else { "skips off" };
         eprintln!("formation: system 0, {name}, to {t_single:e} yr");
-        let f = run(config(&draw, t_single, DEFAULT, skips), 60.0)?;
+        let f = run(
+            config(
+                &draw,
+                t_single,
+                DEFAULT,
+                skips,
+                args.fixed_step.unwrap_or(false),
+            ),
+            60.0,
+        )?;
         let (t10, t_disp) = extrapolate(&f, draw.lifetime_expected, T_EXTRAPOLATE);
         let (t1, _) = extrapolate(&f, draw.lifetime_expected, 1e6_f64.max(t_single));
         let t = f.run.timing();
@@ -386,7 +392,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
         .with_max_len(1)
         .map(|&(acc, i)| -> Result<Finished> {
             let draw = sample_system(&ens_spec, i)?;
-            let f = run(config(&draw, t_ens, acc, true), 0.0)?;
+            let f = run(config(&draw, t_ens, acc, true, false), 0.0)?;
             eprintln!(
                 "  ensemble ({}) system {i}: cpu {:.1} s, {} formation steps, {} collisions",
                 acc.name,
@@ -564,6 +570,10 @@ pub struct FormationArgs {
     /// --quick false).
     #[arg(long)]
     pub single_embryo: Option<bool>,
+    /// The single-system runs at the hybrid step fixed at 1/30 of the innermost initial
+    /// period (the set-up before decision N13), for comparison (default false).
+    #[arg(long)]
+    pub fixed_step: Option<bool>,
 }
 
 #[cfg(test)]

@@ -6,8 +6,8 @@
 
 use crate::BenchOptions;
 use anyhow::{Context, Result};
-use model::scene::Scene;
 use model::nbody::{Integrate, Integrator};
+use model::scene::Scene;
 use model::system::{SystemRun, DEFAULT_DT_FRACTION};
 use model::units::G_AU_MSUN_YR;
 use std::time::Instant;
@@ -40,12 +40,21 @@ struct Single {
     run: SystemRun,
 }
 
-fn run_single(fraction: f64) -> Result<Single> {
+/// The scene's run configuration at hybrid step fraction `fraction`, to `t_end` yr (None:
+/// dispersal), with or without skips (without: the lone body stays in the N-body).
+fn config(fraction: f64, t_end: Option<f64>, skips: bool) -> Result<model::system::Config> {
     let Scene::Formation(scene) = Scene::from_toml_str(SCENE)? else {
         anyhow::bail!("the single-embryo scene is not a formation scene");
     };
     let mut cfg = scene.config()?;
     cfg.nbody.dt_fraction = Some(fraction);
+    cfg.t_end = t_end;
+    cfg.skips = skips;
+    Ok(cfg)
+}
+
+fn run_single(cfg: model::system::Config) -> Result<Single> {
+    let fraction = cfg.nbody.dt_fraction.unwrap_or(f64::NAN);
     let mut run = SystemRun::new(cfg).context("building the single-embryo run")?;
     let start = Instant::now();
     let cpu0 = jobs::sys::thread_cpu_seconds();
@@ -62,14 +71,10 @@ fn run_single(fraction: f64) -> Result<Single> {
 /// embryo's initial period and the lone body in the N-body (skips off, which before
 /// dispersal differs from the old driver in nothing else), for at most `cpu_max` s of CPU.
 fn profile_fixed_step(cpu_max: f64) -> Result<()> {
-    let Scene::Formation(scene) = Scene::from_toml_str(SCENE)? else {
-        anyhow::bail!("the single-embryo scene is not a formation scene");
-    };
-    let mut cfg = scene.config()?;
+    let mut cfg = config(DEFAULT_DT_FRACTION, None, false)?;
     let period = std::f64::consts::TAU * (125.0 / (G_AU_MSUN_YR * cfg.disc.m_star)).sqrt();
     cfg.nbody.dt_fraction = None;
     cfg.nbody.integrator.set_dt(DEFAULT_DT_FRACTION * period);
-    cfg.skips = false;
     let mut run = SystemRun::new(cfg)?;
     let cpu0 = jobs::sys::thread_cpu_seconds();
     while !run.advance(1000)?.done && jobs::sys::thread_cpu_seconds() - cpu0 < cpu_max {}
@@ -95,15 +100,55 @@ fn profile_fixed_step(cpu_max: f64) -> Result<()> {
     Ok(())
 }
 
+/// The N-body path itself: the lone body kept in the N-body (skips off) to `t_end` yr at the
+/// default step fraction and a quarter of it, against the averaged laws (skips on).
+fn nbody_convergence(t_end: f64) -> Result<()> {
+    let mut finals = Vec::new();
+    for (fraction, skips) in [
+        (DEFAULT_DT_FRACTION, true),
+        (DEFAULT_DT_FRACTION, false),
+        (0.25 * DEFAULT_DT_FRACTION, false),
+    ] {
+        let s = run_single(config(fraction, Some(t_end), skips)?)?;
+        let r = s.run.result();
+        let p = &r.planets[0];
+        println!(
+            "formation single embryo to {t_end:e} yr, {} (dt_fraction {fraction:.5}): cpu {:.2} s, {} N-body steps; core {:.6} M_earth, envelope {:.6} M_earth, a = {:.6} AU",
+            if skips { "averaged laws" } else { "N-body" },
+            s.cpu,
+            r.nbody_steps,
+            p.m_core,
+            p.m_env,
+            p.a
+        );
+        finals.push((p.m_core, p.m_env, p.a));
+    }
+    let rel = |x: f64, y: f64| (y - x).abs() / x.abs().max(1e-300);
+    for (what, k) in [
+        ("averaged laws against the N-body at 1/30", 1),
+        ("N-body at 1/120 against 1/30", 2),
+    ] {
+        let (x, y) = (finals[if k == 1 { 0 } else { 1 }], finals[k]);
+        println!(
+            "formation single embryo to {t_end:e} yr, {what}: core {:.2e}, envelope {:.2e}, a {:.2e} (relative)",
+            rel(y.0, x.0),
+            rel(y.1, x.1),
+            rel(y.2, x.2)
+        );
+    }
+    Ok(())
+}
+
 /// Runs the scene at the default step fraction and at a quarter of it, after a profile of
-/// the fixed-step set-up of before.
+/// the fixed-step set-up of before, and the N-body path's convergence over 2e5 yr.
 pub fn run_bench(opts: &BenchOptions) -> Result<()> {
     profile_fixed_step(60.0)?;
+    nbody_convergence(2e5)?;
     let mut rows = Vec::new();
     let mut finals = Vec::new();
     for fraction in [DEFAULT_DT_FRACTION, 0.25 * DEFAULT_DT_FRACTION] {
         eprintln!("formation: single embryo, dt_fraction {fraction:.5}");
-        let s = run_single(fraction)?;
+        let s = run_single(config(fraction, None, true)?)?;
         let r = s.run.result();
         let p = &r.planets[0];
         let sk = &r.skips;
@@ -143,7 +188,13 @@ pub fn run_bench(opts: &BenchOptions) -> Result<()> {
         ]);
         finals.push((p.m_core, p.m_env, p.a));
     }
-    let rel = |x: f64, y: f64| if x != 0.0 { (y - x).abs() / x.abs() } else { (y - x).abs() };
+    let rel = |x: f64, y: f64| {
+        if x != 0.0 {
+            (y - x).abs() / x.abs()
+        } else {
+            (y - x).abs()
+        }
+    };
     let (d, f) = (finals[0], finals[1]);
     println!(
         "formation single embryo, dt_fraction / 4: core changes by {:.2e}, envelope by {:.2e}, a by {:.2e} (relative)",

@@ -41,7 +41,9 @@ pub fn evolve(orbit: Orbit, d: &Damping, mu: f64, t: f64) -> (Orbit, f64) {
     let n0 = libm::sqrt(mu / (orbit.a * orbit.a * orbit.a));
     // The migration path a_m(t) (no damping factors) and the effective time ∫s dt.
     let (a_m, t_eff) = match d.inner_edge {
-        Some(r_in) if orbit.a < inner_edge::zone_outer(r_in) || path_enters(orbit.a, ia, t, r_in) => {
+        Some(r_in)
+            if orbit.a < inner_edge::zone_outer(r_in) || path_enters(orbit.a, ia, t, r_in) =>
+        {
             match ia {
                 Some(ia) if orbit.a > r_in => {
                     let phi = inner_edge::potential(orbit.a, r_in) - t * ia;
@@ -99,9 +101,9 @@ fn path_enters(a: f64, ia: Option<f64>, t: f64, r_in: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nbody::inner_edge::TAPER_WIDTH;
     use crate::nbody::elements::{self, Elements};
     use crate::nbody::ias15::{Ias15, DEFAULT_EPSILON};
+    use crate::nbody::inner_edge::TAPER_WIDTH;
     use crate::nbody::{Body, Integrator, Simulation, Star};
     use crate::units::G_AU_MSUN_YR;
 
@@ -165,7 +167,12 @@ mod tests {
         // Measured: 1.5e-9, 1.9e-6 and 2.4e-5.
         assert!((law.a / nb.a - 1.0).abs() < 1e-7, "a {} vs {}", law.a, nb.a);
         assert!((law.e / nb.e - 1.0).abs() < 1e-4, "e {} vs {}", law.e, nb.e);
-        assert!((law.inc / nb.inc - 1.0).abs() < 1e-3, "i {} vs {}", law.inc, nb.inc);
+        assert!(
+            (law.inc / nb.inc - 1.0).abs() < 1e-3,
+            "i {} vs {}",
+            law.inc,
+            nb.inc
+        );
         // The damping has acted: e and i fell by e², a by the migration.
         assert!(nb.e < 0.02 && nb.inc < 0.01 && nb.a < 0.975, "{nb:?}");
     }
@@ -193,7 +200,10 @@ mod tests {
             assert!(x(law.a) > 0.0 && x(law.a) < 1.0, "t = {t}: {law:?}");
             assert!(x(nb.a) > 0.0 && x(nb.a) < 1.0, "t = {t}: {nb:?}");
             // Measured: 7e-9.
-            assert!((x(law.a) / x(nb.a) - 1.0).abs() < 1e-6, "t = {t}: {law:?} vs {nb:?}");
+            assert!(
+                (x(law.a) / x(nb.a) - 1.0).abs() < 1e-6,
+                "t = {t}: {law:?} vs {nb:?}"
+            );
         }
         // Deep in the zone the laws keep approaching r_in without reaching it.
         let (far, _) = evolve(o, &d, mu, 1e7);

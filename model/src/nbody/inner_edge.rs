@@ -42,8 +42,7 @@ fn zone_integral(x: f64) -> f64 {
     let b = 1.0 / 3.0;
     let c = 4.0 / (9.0 * (1.0 + 1.5 * w));
     let d = w * w * w / (2.0 + 3.0 * w);
-    w * (a * libm::log(x) - b / x - 0.5 * c * libm::log(3.0 - 2.0 * x)
-        + d / w * libm::log1p(w * x))
+    w * (a * libm::log(x) - b / x - 0.5 * c * libm::log(3.0 - 2.0 * x) + d / w * libm::log1p(w * x))
 }
 
 /// Φ(a) = ∫ da/(a s(a)), zero at r_in (1 + w), for `a` > r_in (AU): the tapered migration law
@@ -116,7 +115,10 @@ mod tests {
             let exact = 1.0 / (a * taper(a, r_in));
             assert!((d / exact - 1.0).abs() < 1e-6, "x = {x}: {d} vs {exact}");
             let back = from_potential(potential(a, r_in), r_in);
-            assert!(((back - r_in) / (a - r_in) - 1.0).abs() < 1e-9, "x = {x}: {back}");
+            assert!(
+                ((back - r_in) / (a - r_in) - 1.0).abs() < 1e-9,
+                "x = {x}: {back}"
+            );
         }
         let below = potential(zone_outer(r_in) * (1.0 - 1e-12), r_in);
         assert!(below.abs() < 1e-10, "{below}");

@@ -281,9 +281,9 @@ impl FormationScene {
             check("nbody.dt_fraction", f, f > 0.0 && f <= 1.0, "(0, 1]")?;
         }
         // The first step (the hybrid's is set afresh at every formation step).
-        let dt = n
-            .dt
-            .unwrap_or_else(|| dt_fraction.unwrap_or(DEFAULT_DT_FRACTION) * shortest_period(r, disc.m_star));
+        let dt = n.dt.unwrap_or_else(|| {
+            dt_fraction.unwrap_or(DEFAULT_DT_FRACTION) * shortest_period(r, disc.m_star)
+        });
         check("nbody.dt", dt, dt > 0.0, "> 0 yr")?;
         let r_eject = n.r_eject.expect("canonical");
         check(

@@ -74,9 +74,11 @@ fn hybrid_dt(run: &SystemRun) -> f64 {
 /// migration there, stays in the N-body and the run reaches its end with the budget closed.
 #[test]
 fn a_planet_inside_the_inner_edge_runs_to_the_end() {
-    let mut run =
-        SystemRun::new(config(100.0, vec![embryo("in", 0.2, 1.0), embryo("out", 2.0, 0.1)]))
-            .unwrap();
+    let mut run = SystemRun::new(config(
+        100.0,
+        vec![embryo("in", 0.2, 1.0), embryo("out", 2.0, 0.1)],
+    ))
+    .unwrap();
     place(&mut run, 0, 0.08);
     let m0 = run.planets[0].1.m_total();
     while !run.advance(100_000).unwrap().done {}
@@ -84,7 +86,11 @@ fn a_planet_inside_the_inner_edge_runs_to_the_end() {
     let r = run.records().iter().find(|r| r.name == "in").unwrap();
     assert_eq!(r.fate, Fate::CloseIn, "{r:?}");
     assert!((r.a - 0.08).abs() < 1e-3, "{r:?}");
-    assert_eq!(run.planets[0].1.m_total(), m0, "nothing accreted inside r_in");
+    assert_eq!(
+        run.planets[0].1.m_total(),
+        m0,
+        "nothing accreted inside r_in"
+    );
     assert!(run.nbody.sim.bodies[0].damping.is_none());
     assert_eq!(run.records()[1].fate, Fate::Survived);
     let b = run.budget();
@@ -115,9 +121,17 @@ fn an_inward_migrator_parks_at_the_inner_edge() {
         }
         assert_eq!(run.time(), 150.0);
         let r = &run.records()[0];
-        assert!(a_min >= 0.1 && r.a >= 0.1 && r.a <= 0.101, "lone {lone}: {r:?}, a_min {a_min}");
+        assert!(
+            a_min >= 0.1 && r.a >= 0.1 && r.a <= 0.101,
+            "lone {lone}: {r:?}, a_min {a_min}"
+        );
         assert_eq!(r.fate, Fate::CloseIn);
-        assert_eq!(run.skips().single_body_averaged > 0, lone, "{:?}", run.skips());
+        assert_eq!(
+            run.skips().single_body_averaged > 0,
+            lone,
+            "{:?}",
+            run.skips()
+        );
         let b = run.budget();
         assert!(b.relative_error < 1e-10, "{b:?}");
     }
@@ -152,7 +166,11 @@ fn the_hybrid_step_follows_the_innermost_pericentre() {
     let mu = G_AU_MSUN_YR * (sim.star.mass + sim.bodies[0].mass);
     let q: f64 = 0.7;
     let want = DEFAULT_DT_FRACTION * std::f64::consts::TAU * (q.powi(3) / mu).sqrt();
-    assert!((hybrid_dt(&run) / want - 1.0).abs() < 1e-6, "{} vs {want}", hybrid_dt(&run));
+    assert!(
+        (hybrid_dt(&run) / want - 1.0).abs() < 1e-6,
+        "{} vs {want}",
+        hybrid_dt(&run)
+    );
     // The inner body moved in: the next step follows it.
     while run.state != StepState::Idle {
         run.advance(1).unwrap();
@@ -160,7 +178,11 @@ fn the_hybrid_step_follows_the_innermost_pericentre() {
     place(&mut run, 0, 0.5);
     run.advance(1).unwrap();
     let want = DEFAULT_DT_FRACTION * std::f64::consts::TAU * (0.125 / mu).sqrt();
-    assert!((hybrid_dt(&run) / want - 1.0).abs() < 1e-6, "{} vs {want}", hybrid_dt(&run));
+    assert!(
+        (hybrid_dt(&run) / want - 1.0).abs() < 1e-6,
+        "{} vs {want}",
+        hybrid_dt(&run)
+    );
 }
 
 /// Item 3: a lone body under disc forces follows the orbit-averaged laws (a skip), and they
@@ -181,10 +203,18 @@ fn a_lone_body_under_disc_forces_follows_the_averaged_laws() {
     let mut full = SystemRun::new(cfg).unwrap();
     while !full.advance(1_000_000).unwrap().done {}
     let (s, f) = (&skip.records()[0], &full.records()[0]);
-    assert!(f.a < 0.999 && f.e < 0.04 && f.inc < 0.015, "the forces acted: {f:?}");
+    assert!(
+        f.a < 0.999 && f.e < 0.04 && f.inc < 0.015,
+        "the forces acted: {f:?}"
+    );
     assert!((s.a / f.a - 1.0).abs() < 1e-5, "a: {} vs {}", s.a, f.a);
     assert!((s.e / f.e - 1.0).abs() < 1e-3, "e: {} vs {}", s.e, f.e);
-    assert!((s.inc / f.inc - 1.0).abs() < 1e-3, "i: {} vs {}", s.inc, f.inc);
+    assert!(
+        (s.inc / f.inc - 1.0).abs() < 1e-3,
+        "i: {} vs {}",
+        s.inc,
+        f.inc
+    );
 }
 
 /// Item 3 and decision N17: after a merger leaves one body mid-step, the rest of that step

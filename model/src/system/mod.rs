@@ -33,8 +33,8 @@ use crate::disc::{Disc, DiscParams, Forcing, Taken};
 use crate::impact::{ImpactRequest, Resolution, SphHandOff, SphPolicy};
 use crate::migration;
 use crate::nbody::elements::{self, Elements};
-use crate::nbody::{averaged, inner_edge, kepler};
 use crate::nbody::simulation::Simulation;
+use crate::nbody::{averaged, inner_edge, kepler};
 use crate::nbody::{
     Body, Damping, Envelope, EventKind, Integrate, Integrator, NbodyRun, SphNote, Star,
 };
