@@ -17,6 +17,7 @@ fn example_round_trips_with_defaults_explicit() {
     let text = scene.to_toml_string();
     for key in [
         "dt_max",
+        "dt_fraction",
         "encounter_hill",
         "name = \"e3\"",
         "r_eject",
@@ -52,6 +53,21 @@ fn bad_input_names_the_field() {
             "whfast",
         ),
         ("t_end = 2.0e4", "t_end = -1.0", "t_end"),
+        (
+            "integrator = \"hybrid\"",
+            "integrator = \"hybrid\"\ndt_fraction = 2.0",
+            "nbody.dt_fraction",
+        ),
+        (
+            "integrator = \"hybrid\"",
+            "integrator = \"hybrid\"\ndt = 0.1\ndt_fraction = 0.01",
+            "nbody.dt_fraction",
+        ),
+        (
+            "integrator = \"hybrid\"",
+            "integrator = \"ias15\"\ndt_fraction = 0.01",
+            "nbody.dt_fraction",
+        ),
         ("continuation = 0.0", "continuation = -5.0", "continuation"),
         ("damping = true", "growth = true", "growth"),
         (

@@ -85,9 +85,13 @@ fn demo_forms_a_population_and_reports_it_and_resumes_after_an_interrupt() {
         ),
         4
     );
-    // Every embryo has a planets row; the survivors are what planets.csv lists.
+    // Every embryo has a planets row; the bodies still present (survived, close_in) are what
+    // planets.csv lists.
     assert!(scalar(&url, "SELECT COUNT(*) FROM planets") >= 40);
-    let survivors = scalar(&url, "SELECT COUNT(*) FROM planets WHERE fate = 'survived'");
+    let survivors = scalar(
+        &url,
+        "SELECT COUNT(*) FROM planets WHERE fate IN ('survived', 'close_in')",
+    );
     assert_eq!(
         read(&full.join("planets.csv")).lines().count() as i64,
         1 + survivors
