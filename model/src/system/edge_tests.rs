@@ -149,7 +149,7 @@ fn a_planet_held_by_the_edge_trap_never_crosses_the_inner_edge() {
     }
     let r = &run.records()[0];
     // Measured: a_min = 0.1165 AU, a = 0.1198 AU at 2e5 yr.
-    assert!(a_min >= 0.1 && a_min < 0.13, "a_min = {a_min}, {r:?}");
+    assert!((0.1..0.13).contains(&a_min), "a_min = {a_min}, {r:?}");
     assert!(r.a > 0.1 && r.a < 0.13, "{r:?}");
     assert!(run.budget().relative_error < 1e-10);
 }
