@@ -1,5 +1,7 @@
 //! Formation-driver benchmark (issue 7), written to `<out>/formation_*.csv` and `.png`:
 //!
+//! 0. the single-embryo scene to dispersal at the default hybrid step fraction and a 4×
+//!    smaller one ([`crate::formation_single`]);
 //! 1. one 10-embryo system (system 0 of the thesis-default population spec, seed 1: placement
 //!    0.2–20 AU) to `t_end` on one core, wall time split by component, extrapolated to 10 Myr;
 //! 2. the same with every skip disabled (`skips = false`);
@@ -25,7 +27,7 @@ use model::nbody::Integrator;
 use model::planet::growth::{Params as GrowthParams, M_EARTH_G};
 use model::population::{sample_system, stats, PopulationSpec, SystemDraw};
 use model::system::steps::StepControl;
-use model::system::{Config, Embryo, Fate, NbodyConfig, SystemRun, Timing};
+use model::system::{Config, Embryo, NbodyConfig, SystemRun, Timing};
 use model::units::{G_AU_MSUN_YR, M_SUN_G};
 use plot::{self, Scale, Series};
 use rayon::prelude::*;
@@ -48,7 +50,8 @@ const ENSEMBLE_EMBRYOS: usize = 10;
 #[derive(Clone, Copy, Debug)]
 struct Accuracy {
     name: &'static str,
-    /// Hybrid step as a fraction of the innermost initial period.
+    /// Hybrid steps per shortest current pericentre passage time (the driver's
+    /// `dt_fraction` is its inverse).
     steps_per_orbit: f64,
     /// IAS15 tolerance inside encounters.
     epsilon: f64,
@@ -76,7 +79,7 @@ const FINE: Accuracy = Accuracy {
 
 /// The run configuration of one sampled system (the formation scene's defaults otherwise:
 /// star radius 0.005 AU, r_eject 1000 AU, `ls2012`, detection radius (4.4)).
-fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool) -> Config {
+fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool, fixed_step: bool) -> Config {
     let disc = draw.disc.clone();
     let mut growth = GrowthParams::default();
     growth.planetesimal.radius = disc.planetesimal_radius * 100.0;
@@ -123,6 +126,7 @@ fn config(draw: &SystemDraw, t_end: f64, acc: Accuracy, skips: bool) -> Config {
             collision_model: CollisionModel::Ls2012,
             r_eject: DEFAULT_R_EJECT,
             detection_radius: Default::default(),
+            dt_fraction: (!fixed_step).then_some(1.0 / acc.steps_per_orbit),
             sph: None,
         },
         embryos,
@@ -158,10 +162,7 @@ fn run(cfg: Config, log_every: f64) -> Result<Finished> {
             eprintln!(
                 "  t = {:.4e} yr, {} bodies, {:.0} s",
                 p.t,
-                run.records()
-                    .iter()
-                    .filter(|r| r.fate == Fate::Survived)
-                    .count(),
+                run.records().iter().filter(|r| r.fate.is_present()).count(),
                 start.elapsed().as_secs_f64()
             );
         }
@@ -247,6 +248,11 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("load average at start: {}", load.trim());
 
+    // 0: the single-embryo scene to dispersal at two hybrid step fractions.
+    if args.single_embryo.unwrap_or(!opts.quick) {
+        crate::formation_single::run_bench(opts)?;
+    }
+
     // 1–2: one system, skips on and off.
     let draw = sample_system(&spec, 0)?;
     let mut rows = Vec::new();
@@ -261,7 +267,16 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
         }
         let name = if skips { "skips on" } else { "skips off" };
         eprintln!("formation: system 0, {name}, to {t_single:e} yr");
-        let f = run(config(&draw, t_single, DEFAULT, skips), 60.0)?;
+        let f = run(
+            config(
+                &draw,
+                t_single,
+                DEFAULT,
+                skips,
+                args.fixed_step.unwrap_or(false),
+            ),
+            60.0,
+        )?;
         let (t10, t_disp) = extrapolate(&f, draw.lifetime_expected, T_EXTRAPOLATE);
         let (t1, _) = extrapolate(&f, draw.lifetime_expected, 1e6_f64.max(t_single));
         let t = f.run.timing();
@@ -270,7 +285,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
             .run
             .records()
             .iter()
-            .filter(|r| r.fate == Fate::Survived)
+            .filter(|r| r.fate.is_present())
             .count();
         println!(
             "formation system 0 ({name}) to {t_single:e} yr: wall {:.2} s, cpu {:.2} s (components {:.2} s: {}), {} formation steps, {} N-body steps, {} collisions, {survivors} bodies left, budget error {:.1e}; skips: after_dispersal {}, single_body {} (N-body steps saved {}), far_pairs {} (missed {}); extrapolated to 1e6 yr: {:.0} s, to 1e7 yr: {:.0} s (dispersal at {:.3e} yr{})",
@@ -380,7 +395,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
         .with_max_len(1)
         .map(|&(acc, i)| -> Result<Finished> {
             let draw = sample_system(&ens_spec, i)?;
-            let f = run(config(&draw, t_ens, acc, true), 0.0)?;
+            let f = run(config(&draw, t_ens, acc, true, false), 0.0)?;
             eprintln!(
                 "  ensemble ({}) system {i}: cpu {:.1} s, {} formation steps, {} collisions",
                 acc.name,
@@ -401,7 +416,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
         for (&(_, i), f) in runs {
             wall += f.wall;
             cpu += f.cpu;
-            for r in f.run.records().iter().filter(|r| r.fate == Fate::Survived) {
+            for r in f.run.records().iter().filter(|r| r.fate.is_present()) {
                 masses.push(r.m_core + r.m_env);
                 axes.push(r.a);
             }
@@ -417,7 +432,7 @@ pub fn run_bench(opts: &BenchOptions, args: &FormationArgs) -> Result<()> {
                 f.run
                     .records()
                     .iter()
-                    .filter(|r| r.fate == Fate::Survived)
+                    .filter(|r| r.fate.is_present())
                     .count()
                     .to_string(),
                 format!("{:.3e}", f.run.budget().relative_error),
@@ -558,6 +573,14 @@ pub struct FormationArgs {
     /// `docs/defects.md` (fine system 13).
     #[arg(long)]
     pub ensemble_system: Option<u64>,
+    /// Run the single-embryo scene to dispersal at two hybrid step fractions (default true,
+    /// --quick false).
+    #[arg(long)]
+    pub single_embryo: Option<bool>,
+    /// The single-system runs at the hybrid step fixed at 1/30 of the innermost initial
+    /// period (the set-up before decision N13), for comparison (default false).
+    #[arg(long)]
+    pub fixed_step: Option<bool>,
 }
 
 #[cfg(test)]

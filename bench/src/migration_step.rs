@@ -79,6 +79,7 @@ fn config(embryos: Vec<Embryo>, t_end: f64, f_mig: f64, physics: Physics) -> Con
             collision_model: Default::default(),
             r_eject: DEFAULT_R_EJECT,
             detection_radius: Default::default(),
+            dt_fraction: Some(model::system::DEFAULT_DT_FRACTION),
             sph: None,
         },
         embryos,

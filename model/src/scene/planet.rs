@@ -339,7 +339,7 @@ pub struct PlanetResult {
     pub crossover: Option<Crossover>,
     /// Time reached, yr.
     pub t: f64,
-    /// Why the run stopped: t_end | dispersed | inner_edge (None while running).
+    /// Why the run stopped: t_end | disc_dispersed (None while running).
     pub stop: Option<String>,
     /// Accepted planet steps.
     pub steps: u64,
@@ -390,8 +390,9 @@ impl PlanetRun {
 impl RunKind for PlanetRun {
     type Result = PlanetResult;
 
-    /// Advances by at most `max_steps` planet steps; `done` at t_end, when an evolving
-    /// disc has dispersed, or when the planet reached the disc's inner edge.
+    /// Advances by at most `max_steps` planet steps; `done` at t_end or when an evolving
+    /// disc has dispersed. A planet migrating inward parks at the disc's inner edge (the
+    /// disc forces taper to zero there, `nbody::inner_edge`) and keeps growing.
     fn advance(&mut self, max_steps: u64) -> Result<Progress, RunError> {
         let mut steps = 0;
         while self.stop.is_none() && steps < max_steps {
@@ -440,12 +441,6 @@ impl RunKind for PlanetRun {
                 if got < self.planet.m_core - before {
                     self.planet.m_core = before + got;
                 }
-            }
-            // No gas and no migration inside the disc's inner edge [E17 §5.2].
-            let r_in = self.scene.disc.r_in;
-            if self.planet.a <= r_in * 1.01 {
-                self.planet.a = r_in * 1.01;
-                self.stop = Some("inner_edge".into());
             }
             self.track.push(self.planet.track_point(tau_mig));
             if self.crossover.is_none()
@@ -628,6 +623,30 @@ mod tests {
         assert_eq!(tr.len() as u64, a.planet().steps.0 + 1);
         assert!(tr.windows(2).all(|w| w[1].t > w[0].t));
         assert!(tr[1..].iter().all(|p| p.tau_mig.is_some()));
+    }
+
+    /// Issue 17 item 1: on the initial disc profile (held fixed: no surface-density rise at
+    /// the edge, hence no trap) an inward migrator parks at the inner edge within 1 % and the
+    /// run goes on to its end.
+    #[test]
+    fn an_inward_migrator_parks_at_the_inner_edge_and_the_run_goes_on() {
+        let text = short()
+            .replace("a = 5.2 ", "a = 0.3 ")
+            .replace("core_mass = 0.0123", "core_mass = 5.0")
+            .replace("disc_evolves = true", "disc_evolves = false")
+            .replace("t_end = 2.0e5", "t_end = 1.0e5");
+        let scene = Scene::from_toml_str(&text).unwrap();
+        let mut run = scene.start();
+        while !run.advance(u64::MAX).unwrap().done {}
+        let SceneRun::Planet(p) = &run else {
+            panic!("not a planet run")
+        };
+        let r = p.result();
+        assert_eq!(r.stop.as_deref(), Some("t_end"), "{r:?}");
+        assert_eq!(r.t, 1.0e5);
+        let a_min = p.track().iter().map(|x| x.a).fold(f64::INFINITY, f64::min);
+        assert!(a_min >= 0.1, "{a_min}");
+        assert!(r.final_state.a <= 0.101, "{r:?}");
     }
 
     #[test]

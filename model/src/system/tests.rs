@@ -37,6 +37,7 @@ fn config(t_end: f64, embryos: Vec<Embryo>) -> Config {
             collision_model: CollisionModel::Ls2012,
             r_eject: 100.0,
             detection_radius: DetectionRadius::default(),
+            dt_fraction: None,
             sph: None,
         },
         embryos,
