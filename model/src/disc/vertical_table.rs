@@ -291,7 +291,7 @@ impl CellTable {
     pub fn t(&self, i: usize, sigma: f64) -> (f64, f64) {
         let y = &self.ln_t[i * N_SIGMA..(i + 1) * N_SIGMA];
         let d = &self.d[i * N_SIGMA..(i + 1) * N_SIGMA];
-        if !(sigma > SIGMA_MIN) {
+        if sigma.is_nan() || sigma <= SIGMA_MIN {
             return (libm::exp(y[0]), 0.0);
         }
         let x = libm::log(sigma / SIGMA_MIN) / D_LN_SIGMA;
