@@ -25,7 +25,7 @@ beta = 0.9
 r_in = 0.1
 alpha = 2e-3
 dust_to_gas = 0.01
-wind_rate = 1e-6
+wind_sigma_dot = 2.83e-6   # g cm⁻² yr⁻¹: the issue's 1e-6 M_sun/yr over 5–1000 AU (DI28)
 [solids]
 planetesimal_radius = 0.3
 [[embryo]]

@@ -19,32 +19,12 @@ fn embryo(name: &str, a: f64, mass: f64) -> Embryo {
     }
 }
 
-/// A formation run of `embryos` to `t_end` yr on a coarse disc, with the hybrid step
-/// following the system.
+/// The driver tests' formation run, with the hybrid step following the system.
 fn config(t_end: f64, embryos: Vec<Embryo>) -> Config {
-    Config {
-        t_end: Some(t_end),
-        continuation: 0.0,
-        skips: true,
-        star_radius: 0.005,
-        disc: DiscParams {
-            n_cells: 120,
-            ..DiscParams::default()
-        },
-        growth: GrowthParams::default(),
-        migration: migration::Params::default(),
-        physics: Physics::default(),
-        steps: StepControl::default(),
-        nbody: NbodyConfig {
-            integrator: Integrator::Hybrid(Hybrid::new(0.01, ias15::DEFAULT_EPSILON)),
-            collision_model: CollisionModel::Ls2012,
-            r_eject: 100.0,
-            dt_fraction: Some(DEFAULT_DT_FRACTION),
-            detection_radius: Default::default(),
-            sph: None,
-        },
-        embryos,
-    }
+    let mut c = super::tests::config(t_end, embryos);
+    c.nbody.integrator = Integrator::Hybrid(Hybrid::new(0.01, ias15::DEFAULT_EPSILON));
+    c.nbody.dt_fraction = Some(DEFAULT_DT_FRACTION);
+    c
 }
 
 /// Puts body and planet `k` on a circular orbit of radius `a` (AU) in the reference plane.

@@ -18,7 +18,9 @@ fn embryo(name: &str, a: f64, mean_anomaly: f64) -> Embryo {
     }
 }
 
-fn config(t_end: f64, embryos: Vec<Embryo>) -> Config {
+/// A formation run of `embryos` to `t_end` yr on a coarse disc (120 cells), hybrid at a fixed
+/// 0.2-yr step.
+pub(super) fn config(t_end: f64, embryos: Vec<Embryo>) -> Config {
     Config {
         t_end: Some(t_end),
         continuation: 0.0,
