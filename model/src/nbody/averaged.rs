@@ -1,5 +1,5 @@
 //! Orbit-averaged evolution of one body under the disc forces (4.7)–(4.9) with constant time
-//! scales, in closed form (decision N13). Each force's orbit average is exact on its own:
+//! scales, in closed form (decision N16). Each force's orbit average is exact on its own:
 //! - migration, a = −v/(2τ_a): the torque is −L/(2τ_a), so the angular-momentum vector
 //!   scales by e^(−t/(2τ_a)); the averaged energy loss is ⟨v²⟩/(2τ_a) = μ/(2aτ_a), so
 //!   ⟨ȧ⟩ = −a/τ_a and e is unchanged;
@@ -20,8 +20,8 @@
 use super::body::Damping;
 use super::inner_edge;
 
-/// A body's a (AU), e and i (rad) before or after [`evolve`], and the mean anomaly advance
-/// over it (rad).
+/// A body's a (AU), e and i (rad) before or after [`evolve`] (which returns the mean-anomaly
+/// advance beside it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Orbit {
     /// Semi-major axis, AU.
