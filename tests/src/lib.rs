@@ -13,11 +13,18 @@ use serde_json::Value;
 
 static COUNTER: AtomicU32 = AtomicU32::new(0);
 
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+static SERIAL: std::sync::RwLock<()> = std::sync::RwLock::new(());
 
-/// Run timing-sensitive tests one at a time within a test binary (CI has 2 cores).
-pub fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+/// Hold the end-to-end binary alone: for tests that time signals, leases or checkpoints, stop
+/// the PostgreSQL server, use the Slurm node, or need both cores (CI has 2).
+pub fn serial() -> std::sync::RwLockWriteGuard<'static, ()> {
+    SERIAL.write().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Run beside other `shared` tests (never beside a `serial` one): for tests whose assertions
+/// hold whatever the load, so a second test can use the time this one waits on processes.
+pub fn shared() -> std::sync::RwLockReadGuard<'static, ()> {
+    SERIAL.read().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Directory holding `popsynth` and `popsynth-worker`: `POPSYNTH_BIN_DIR`, else the target

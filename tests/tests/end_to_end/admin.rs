@@ -7,7 +7,7 @@ use e2e::*;
 
 #[test]
 fn export_rerun_cancel_requeue_status() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("admin");
     let db = format!("sqlite:{}", dir.join("pop.db").display());
     let spec = write_population(&dir, "admin", &(0..4).map(small_scene).collect::<Vec<_>>());

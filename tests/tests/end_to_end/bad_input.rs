@@ -33,7 +33,7 @@ fn populated(dir: &Path) -> String {
 
 #[test]
 fn malformed_specs_are_refused_and_change_nothing() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("badspec");
     let db = populated(&dir);
     let before = table_counts(&db);
@@ -118,7 +118,7 @@ fn malformed_specs_are_refused_and_change_nothing() {
 
 #[test]
 fn bad_database_urls_are_refused() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("badurl");
     let spec = write_population(&dir, "u", &[small_scene(0)]);
     for (url, submit_msg, worker_msg) in [
@@ -161,7 +161,7 @@ fn bad_database_urls_are_refused() {
 
 #[test]
 fn newer_schema_is_refused_by_every_binary() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("newer");
     let db = populated(&dir);
     let before = table_counts(&db);
@@ -243,7 +243,7 @@ fn query_refusals(db: &str, dir: &Path) {
 
 #[test]
 fn query_refuses_writes_sqlite() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("q-sqlite");
     let db = populated(&dir);
     query_refusals(&db, &dir);
@@ -260,7 +260,7 @@ fn query_refuses_writes_sqlite() {
 
 #[test]
 fn query_refuses_writes_postgres() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("q-pg");
     let db = pg_database("query");
     let spec = write_population(&dir, "good", &[small_scene(1), small_scene(2)]);

@@ -77,7 +77,7 @@ fn drain(db: &str, tag: &str) {
 
 #[test]
 fn eight_workers_sqlite_exactly_once() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("conc-sqlite-db");
     drain(
         &format!("sqlite:{}", dir.join("pop.db").display()),
@@ -87,6 +87,6 @@ fn eight_workers_sqlite_exactly_once() {
 
 #[test]
 fn eight_workers_postgres_exactly_once() {
-    let _g = serial();
+    let _g = shared();
     drain(&pg_database("conc"), "conc-pg");
 }

@@ -100,7 +100,7 @@ fn scene_golden(dir: &str, stem: &str) {
 
 #[test]
 fn scenes_fast() {
-    let _g = serial();
+    let _g = shared();
     for (dir, stem) in [
         ("deploy/scenes", "disc"),
         ("deploy/scenes", "formation"),
@@ -116,7 +116,7 @@ fn scenes_fast() {
 #[test]
 #[ignore = "minutes: run with -- --include-ignored"]
 fn scenes_slow() {
-    let _g = serial();
+    let _g = shared();
     for (dir, stem) in [
         ("deploy/scenes", "compact-embryos"),
         ("deploy/scenes", "impact"),
@@ -249,7 +249,7 @@ fn population_golden(name: &str, dir: &Path, spec: &Path) {
 
 #[test]
 fn sampled_population() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("golden-pop");
     population_golden("golden", &dir, &repo().join("tests/golden/population.toml"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -257,7 +257,7 @@ fn sampled_population() {
 
 #[test]
 fn scene_list_population() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("golden-scenes-pop");
     let scenes: Vec<String> = ["crossing-embryos", "outer-solar-system"]
         .iter()

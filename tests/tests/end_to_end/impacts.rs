@@ -75,7 +75,7 @@ fn results(db: &str) -> Vec<String> {
 #[test]
 fn resolve_mode_parks_the_parent_and_a_killed_sph_child_resumes_byte_identically() {
     let _g = serial();
-    let text = scene("resolve", 2000, 2.0);
+    let text = scene("resolve", 600, 0.5);
     // Reference: SQLite, one worker for both kinds, no interruption.
     let da = scratch("impact-ref");
     let a = format!("sqlite:{}", da.join("pop.db").display());

@@ -22,7 +22,7 @@ fn short_disc_scene(t_end: f64) -> String {
 
 #[test]
 fn disc_job_profiles_are_recorded_and_match_a_local_run() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("outputs");
     let db = format!("sqlite:{}", dir.join("pop.db").display());
     let data = dir.join("data");

@@ -187,7 +187,7 @@ fn a_20x10_population_killed_midway_and_restarted_is_byte_identical() {
 
 #[test]
 fn a_larger_n_systems_extends_the_population_and_bad_specs_change_nothing() {
-    let _g = serial();
+    let _g = shared();
     let dir = scratch("pop-extend");
     let db = format!("sqlite:{}", dir.join("pop.db").display());
     let fresh = format!("sqlite:{}", dir.join("fresh.db").display());
