@@ -26,7 +26,7 @@ use model::units::G_AU_MSUN_YR;
 use plot::{self, Scale, Series};
 
 /// The f_mig values measured; ∞ is `off`.
-const F_MIG: [f64; 9] = [
+const F_MIG: [f64; 11] = [
     f64::INFINITY,
     0.2,
     0.1,
@@ -35,7 +35,9 @@ const F_MIG: [f64; 9] = [
     1.0 / 100.0,
     1.0 / 200.0,
     1.0 / 400.0,
+    1.0 / 800.0,
     1.0 / 1600.0,
+    1.0 / 6400.0,
 ];
 
 /// One convergence case: a planet of `mass` M⊕ starting at `a` AU, for `t_end` yr.

@@ -234,3 +234,34 @@ fn a_merger_mid_step_does_not_change_the_rest_of_the_step() {
     );
     assert!(whole.budget().relative_error < 1e-10);
 }
+
+/// F19: the migration limit bounds the step by the time scale the forces apply, τ_a / s(a)
+/// in the taper zone, so a planet parked near r_in is not held at short steps by a torque
+/// that the taper has all but switched off. A 10 M⊕ planet of fixed mass placed at
+/// r_in (1 + 0.1 w) (s = 0.028) over 2000 yr. Before F19 the limit used the untapered
+/// τ_a: steps of max(dt_min, f_mig |τ_a|).
+#[test]
+fn a_planet_in_the_taper_zone_is_not_pinned_by_the_untapered_torque() {
+    let mut cfg = config(2000.0, vec![embryo("p", 0.2, 10.0)]);
+    cfg.physics.solid_accretion = false;
+    cfg.physics.gas_accretion = false;
+    let (r_in, f_mig, dt_min) = (cfg.disc.r_in, cfg.steps.f_mig, cfg.steps.dt_min);
+    let mut run = SystemRun::new(cfg).unwrap();
+    let a0 = r_in * (1.0 + 0.1 * inner_edge::TAPER_WIDTH);
+    place(&mut run, 0, a0);
+    let disc = run.disc.as_deref().unwrap();
+    let p = &run.planets[0].1;
+    let tau = timescales_at(disc, &run.config.migration, 1.0, p, a0)
+        .unwrap()
+        .unwrap()
+        .tau_a;
+    let untapered_steps = 2000.0 / (f_mig * tau.abs()).max(dt_min);
+    while !run.advance(100_000).unwrap().done {}
+    let r = &run.records()[0];
+    assert!(r.a >= r_in && r.a <= a0 * (1.0 + 1e-9), "{r:?}");
+    assert!(
+        (run.steps() as f64) < 0.25 * untapered_steps,
+        "{} steps; the untapered limit (τ_a = {tau:.3e} yr) gives {untapered_steps:.0}",
+        run.steps()
+    );
+}

@@ -6,7 +6,8 @@
 //! 2. grow every planet over Δt in the disc as it is at t (solids, envelope, gas limit);
 //! 3. advance the disc over Δt with the planets' sinks, and give each planet exactly what the
 //!    disc gave (so the mass budget closes);
-//! 4. compute τ_mig, τ_e, τ_i at the new masses, held fixed over the step;
+//! 4. compute τ_mig, τ_e, τ_i, held fixed over the step: the mean of their rates at the
+//!    start and at the predicted end (new masses, new disc), second order in Δt (F19);
 //! 5. run the N-body over Δt at those fixed masses, resolving collisions with the chosen
 //!    outcome model; remnants update the planets' cores and envelopes;
 //! 6. hand the osculating a, e, i back to the planets.
@@ -408,7 +409,7 @@ impl SystemRun {
 
     /// Steps 1–4: growth, disc and time scales; leaves the N-body part pending.
     fn begin_step(&mut self, t_end: f64) -> Result<(), RunError> {
-        let ph = &self.config.physics;
+        let ph = self.config.physics.clone();
         let growing = ph.solid_accretion || ph.gas_accretion;
         let gas_before = self.disc.as_ref().map(|d| d.gas_mass());
         let dt = self.config.steps.choose(
@@ -425,9 +426,13 @@ impl SystemRun {
             Some(disc) if ph.migration && self.config.steps.f_mig.is_finite() => {
                 let start = Instant::now();
                 let (planets, params) = (&self.planets, &self.config.migration);
+                let r_in = self.config.disc.r_in;
                 let dt = self.config.steps.migration_limit(dt, planets, |k, a| {
+                    // The time scale the forces apply: τ_a / s(a) in the taper zone, none
+                    // inside r_in (F19), so a planet parked at the edge is not pinned.
+                    let s = inner_edge::taper(a, r_in);
                     let ts = timescales_at(disc, params, m_star, &planets[k].1, a);
-                    ts.map(|ts| ts.map(|ts| ts.tau_a))
+                    ts.map(|ts| ts.map(|ts| ts.tau_a / s).filter(|_| s > 0.0))
                         .map_err(|e| numerical(format!("migration of {}: {e}", planets[k].0)))
                 })?;
                 self.timing.migration += start.elapsed().as_secs_f64();
@@ -435,6 +440,9 @@ impl SystemRun {
             }
             _ => dt,
         };
+        // The disc forces at the step's start (planets and disc at t): the first stage of
+        // the step's second-order update (F19).
+        let forces0 = self.disc_forces(|_, p| p.a)?;
         let dt = match self.disc.as_deref_mut() {
             Some(disc) if growing => grow(
                 &self.config.growth,
@@ -464,37 +472,35 @@ impl SystemRun {
         if let (Some(m0), Some(disc)) = (gas_before, &self.disc) {
             self.gas_rate = Some(((m0 - disc.gas_mass()) / (m0 * dt)).abs());
         }
-        let r_in = self.config.disc.r_in;
-        let (mig, damp) = (ph.migration, ph.damping);
-        let start = (self.disc.is_some() && (mig || damp)).then(Instant::now);
-        let damping: Vec<Damping> = match &self.disc {
-            Some(disc) if mig || damp => self
-                .planets
-                .iter()
-                .map(|(name, p)| {
-                    // Tests may prescribe the forces; inside the inner edge there are none.
-                    #[cfg(test)]
-                    if let (Some(d), Some(_)) = (self.prescribed, disc.local(p.a)) {
-                        return Ok(d);
-                    }
-                    timescales_at(disc, &self.config.migration, m_star, p, p.a)
-                        .map(|ts| {
-                            let d = ts.map(|ts| ts.damping()).unwrap_or_default();
-                            Damping {
-                                tau_a: d.tau_a.filter(|_| mig),
-                                tau_e: d.tau_e.filter(|_| damp),
-                                tau_i: d.tau_i.filter(|_| damp),
-                                inner_edge: Some(r_in),
-                            }
-                        })
-                        .map_err(|e| numerical(format!("migration of {name}: {e}")))
-                })
-                .collect::<Result<_, _>>()?,
-            _ => vec![Damping::default(); self.planets.len()],
+        // The second stage at the predicted end (planets and disc at t + Δt, the orbit moved
+        // by the start's forces), and the forces held over the step: the mean of the two stages' rates
+        // (Heun), so the step's migration is second order in Δt (F19). The N-body and the
+        // lone-body laws both apply these.
+        let dt_step = t_target - self.t;
+        let damping: Vec<Damping> = match forces0 {
+            Some(forces0) => {
+                // The predictor: the start's forces over the whole step by the lone-body
+                // laws (the taper zone included).
+                let predicted = |k: usize, p: &Planet| {
+                    let mu = G_AU_MSUN_YR * (m_star + p.m_total() / M_SUN_G);
+                    let orbit = averaged::Orbit {
+                        a: p.a,
+                        e: p.e,
+                        inc: p.i,
+                    };
+                    averaged::evolve(orbit, &forces0[k], mu, dt_step).0.a
+                };
+                let forces1 = self
+                    .disc_forces(predicted)?
+                    .expect("the disc was there at the step's start");
+                forces0
+                    .iter()
+                    .zip(&forces1)
+                    .map(|(d0, d1)| steps::mean_forces(d0, d1))
+                    .collect()
+            }
+            None => vec![Damping::default(); self.planets.len()],
         };
-        if let Some(start) = start {
-            self.timing.migration += start.elapsed().as_secs_f64();
-        }
         let collisions = ph.collisions;
         let detection = self.config.nbody.detection_radius;
         // Masses, radii and disc forces are fixed over the N-body part [E17 §4.1].
@@ -533,6 +539,47 @@ impl SystemRun {
         let path = self.choose_path(t_target);
         self.state = StepState::Nbody { t_target, path };
         Ok(())
+    }
+
+    /// Each planet's disc forces with the disc and planets as they are now, at the a (AU)
+    /// that `at` gives planet k (None without a disc or with migration and damping off).
+    fn disc_forces(
+        &mut self,
+        at: impl Fn(usize, &Planet) -> f64,
+    ) -> Result<Option<Vec<Damping>>, RunError> {
+        let ph = &self.config.physics;
+        let (mig, damp) = (ph.migration, ph.damping);
+        let Some(disc) = self.disc.as_deref().filter(|_| mig || damp) else {
+            return Ok(None);
+        };
+        let start = Instant::now();
+        let (m_star, r_in) = (self.config.disc.m_star, self.config.disc.r_in);
+        let forces = self
+            .planets
+            .iter()
+            .enumerate()
+            .map(|(k, (name, p))| {
+                let a = at(k, p);
+                // Tests may prescribe the forces; inside the inner edge there are none.
+                #[cfg(test)]
+                if let (Some(d), Some(_)) = (self.prescribed, disc.local(a)) {
+                    return Ok(d);
+                }
+                timescales_at(disc, &self.config.migration, m_star, p, a)
+                    .map(|ts| {
+                        let d = ts.map(|ts| ts.damping()).unwrap_or_default();
+                        Damping {
+                            tau_a: d.tau_a.filter(|_| mig),
+                            tau_e: d.tau_e.filter(|_| damp),
+                            tau_i: d.tau_i.filter(|_| damp),
+                            inner_edge: Some(r_in),
+                        }
+                    })
+                    .map_err(|e| numerical(format!("migration of {name}: {e}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        self.timing.migration += start.elapsed().as_secs_f64();
+        Ok(Some(forces))
     }
 
     /// The hybrid step for this formation step: `dt_fraction` of the shortest current

@@ -5,16 +5,18 @@
 //! - the disc: Δt ≤ `rel_change` / |d ln M_gas/dt| of the last step;
 //! - encounters: Δt ≤ `encounter_dt` while any pair is within `encounter_hill` mutual Hill
 //!   radii, so masses and τ's are refreshed often while the N-body resolves the encounter;
-//! - migration (decision F18): τ_a is held over a step, so Δt ≤ `f_mig`·|τ_a| at the step
-//!   start bounds each step's |Δa|/a, and a step whose frozen-τ_a end point lies past a
-//!   zero-torque point (τ_a of the other sign there) is halved until it does not, so a
-//!   planet converges onto a trap instead of jumping it. A planet sitting at a trap has
-//!   |τ_a| → ∞ and is not pinned by the first rule; the second allows steps up to the
-//!   trap's own relaxation time;
+//! - migration (decisions F18, F19): Δt ≤ `f_mig`·|τ_a| at the step start (τ_a/s(a) in the
+//!   inner edge's taper zone) bounds each step's |Δa|/a, and a step is halved while its
+//!   frozen-τ_a end point lies past a zero-torque point (τ_a of the other sign there) or the
+//!   embedded error estimate of the step's two-stage update, ½Δt|1/τ₀ − 1/τ₁|, exceeds
+//!   f_mig², so a planet converges onto a trap instead of jumping it. A planet sitting at a
+//!   trap has |τ_a| → ∞ and is not pinned by the first rule; the second allows steps up to
+//!   the trap's own relaxation time;
 //! - clamped to [dt_min, dt_max] and to the end time. Planets' own step control may still
 //!   cut a step below dt_min (their rejection halves it).
 
 use crate::nbody::simulation::Simulation;
+use crate::nbody::Damping;
 use crate::planet::growth::Planet;
 use crate::vec3;
 use serde::{Deserialize, Serialize};
@@ -59,6 +61,32 @@ impl Default for StepControl {
     }
 }
 
+/// The disc forces held over a formation step from those at its two stages, `d0` at the start
+/// and `d1` at the predicted end (F19): each time scale by the mean of the two rates,
+/// 1/τ = (1/τ₀ + 1/τ₁)/2 (Heun's predictor–corrector, second order in Δt). A time scale
+/// present at one stage only (the predicted end inside the inner edge, where there is none)
+/// is that stage's; rates that cancel exactly leave no force.
+pub fn mean_forces(d0: &Damping, d1: &Damping) -> Damping {
+    let mean = |t0: Option<f64>, t1: Option<f64>| {
+        let ok = |t: Option<f64>| t.filter(|x| x.is_finite() && *x != 0.0);
+        match (ok(t0), ok(t1)) {
+            (Some(a), Some(b)) if a == b => Some(a),
+            (Some(a), Some(b)) => {
+                let rate = 0.5 * (1.0 / a + 1.0 / b);
+                (rate != 0.0).then(|| 1.0 / rate)
+            }
+            (Some(a), None) | (None, Some(a)) => Some(a),
+            (None, None) => None,
+        }
+    };
+    Damping {
+        tau_a: mean(d0.tau_a, d1.tau_a),
+        tau_e: mean(d0.tau_e, d1.tau_e),
+        tau_i: mean(d0.tau_i, d1.tau_i),
+        inner_edge: d0.inner_edge.or(d1.inner_edge),
+    }
+}
+
 impl StepControl {
     /// The next step from time `t` (yr) towards `t_end`. `growing` says whether planets grow
     /// (their own step proposals count), `gas_rate` is |d ln M_gas/dt| (yr⁻¹).
@@ -86,10 +114,11 @@ impl StepControl {
         dt.max(self.dt_min).min(t_end - t)
     }
 
-    /// `dt` (yr) cut by migration (F18): for each planet k with a migration time scale
+    /// `dt` (yr) cut by migration (F18, F19): for each planet k with a migration time scale
     /// `tau_a(k, a)` at its semi-major axis (yr, > 0 inward; None where none acts),
     /// Δt ≤ f_mig·|τ_a|, then halved while the frozen-τ_a end point a·exp(−Δt/τ_a) has τ_a of
-    /// the opposite sign (a zero-torque point inside the step). Never below `dt_min` (nor
+    /// the opposite sign (a zero-torque point inside the step) or the two stages' Δ ln a
+    /// differ by more than f_mig². Never below `dt_min` (nor
     /// above the given `dt`), so a step the other criteria chose is only ever shortened.
     pub fn migration_limit<E>(
         &self,
@@ -104,13 +133,19 @@ impl StepControl {
                 continue;
             };
             dt = dt.min(self.f_mig * tau0.abs()).max(floor);
+            let tol = self.f_mig * self.f_mig;
             while dt > floor {
                 let a1 = p.a * libm::exp(-dt / tau0);
-                match tau_a(k, a1)? {
-                    Some(tau1) if tau1.is_finite() && tau1.signum() != tau0.signum() => {
-                        dt = (0.5 * dt).max(floor);
-                    }
-                    _ => break,
+                let Some(tau1) = tau_a(k, a1)?.filter(|t| *t != 0.0) else {
+                    break;
+                };
+                // The two stages' Δ ln a differ by Δt |1/τ₀ − 1/τ₁| / 2: the embedded error
+                // estimate of the step's update (1/∞ = 0: a zero-torque point).
+                let err = 0.5 * dt * (1.0 / tau0 - 1.0 / tau1).abs();
+                if tau1.signum() != tau0.signum() || err > tol {
+                    dt = (0.5 * dt).max(floor);
+                } else {
+                    break;
                 }
             }
         }
@@ -132,5 +167,34 @@ impl StepControl {
             }
         }
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn d(tau_a: Option<f64>, tau_e: Option<f64>) -> Damping {
+        Damping {
+            tau_a,
+            tau_e,
+            tau_i: tau_e,
+            inner_edge: Some(0.1),
+        }
+    }
+
+    /// The held time scale is the harmonic mean (the mean rate), exact where both agree,
+    /// one-sided where one stage has none, and none where the rates cancel.
+    #[test]
+    fn mean_forces_average_the_rates() {
+        let m = mean_forces(&d(Some(100.0), Some(300.0)), &d(Some(300.0), Some(300.0)));
+        assert!((m.tau_a.unwrap() - 150.0).abs() < 1e-12, "{m:?}");
+        assert_eq!(m.tau_e, Some(300.0));
+        assert_eq!(m.inner_edge, Some(0.1));
+        let m = mean_forces(&d(Some(-200.0), None), &d(None, Some(50.0)));
+        assert_eq!((m.tau_a, m.tau_e), (Some(-200.0), Some(50.0)));
+        let m = mean_forces(&d(Some(-200.0), None), &d(Some(200.0), None));
+        assert_eq!(m.tau_a, None);
+        assert!(mean_forces(&d(None, None), &d(Some(f64::INFINITY), None)).is_none());
     }
 }

@@ -543,11 +543,10 @@ fn nbody_radii_follow_the_detection_radius() {
     assert_eq!(run.result().detection_radius, DetectionRadius::CoreDensity);
 }
 
-/// Migration limits the formation step (F18). A 10 M⊕ planet of fixed mass migrating inward
-/// from 3 AU onto a zero-torque point of the default disc (which moves inward with the disc,
-/// to 1.42 AU at 5e4 yr): with the default f_mig its final a is within 1 % of a run with
-/// f_mig = 1/1600 (measured 0.37 % at the default 1/400). Before F18 the step was 1e4 yr with τ_a frozen over it, and
-/// the planet ended 28 % off.
+/// Migration limits the formation step (F18). A 10 M⊕ planet of fixed mass from 3 AU in the
+/// default disc (on the thermal table its torque takes it outward, to 4.97 AU at 5e4 yr): with
+/// the default f_mig its final a is within 1 % of a run with f_mig = 1/1600 (measured 0.043 %
+/// at 1/400). Before F18 the step was 1e4 yr with τ_a frozen over it (2.6 % off).
 #[test]
 fn migration_limits_the_formation_step() {
     let run_with = |f_mig: f64| {
@@ -563,6 +562,35 @@ fn migration_limits_the_formation_step() {
         (run.records()[0].a, run.steps())
     };
     let (a, steps) = run_with(StepControl::default().f_mig);
+    let (a_ref, steps_ref) = run_with(1.0 / 1600.0);
+    assert!(
+        (a - a_ref).abs() < 1e-2 * a_ref,
+        "a = {a} AU in {steps} steps, reference {a_ref} AU in {steps_ref} steps"
+    );
+}
+
+/// F19: the step's migration update is second order (Heun: the mean of the rates at the
+/// start and at the predicted end) and the step is halved while the two stages' Δ ln a differ
+/// by more than f_mig². A 10 M⊕ planet of fixed mass from 1 AU, next to a zero-torque point
+/// of the default disc (0.974 AU at 5e4 yr, with an outer one near 1.5 AU that coarse steps
+/// jump to): at f_mig = 1/200 its final a is within 1 % of the f_mig = 1/1600 run (measured
+/// 0.11 %). With the frozen start-of-step τ_a and the sign-only halving of F18 it ended at
+/// 1.0654 AU against 0.9720 AU (9.6 % off).
+#[test]
+fn the_migration_update_is_second_order_and_error_controlled() {
+    let run_with = |f_mig: f64| {
+        let mut em = embryo("p", 1.0, 0.0);
+        em.mass = 10.0;
+        let mut cfg = config(5e4, vec![em]);
+        cfg.physics.solid_accretion = false;
+        cfg.physics.gas_accretion = false;
+        cfg.physics.collisions = false;
+        cfg.steps.f_mig = f_mig;
+        let mut run = SystemRun::new(cfg).unwrap();
+        run_to_end(&mut run, 1_000_000);
+        (run.records()[0].a, run.steps())
+    };
+    let (a, steps) = run_with(1.0 / 200.0);
     let (a_ref, steps_ref) = run_with(1.0 / 1600.0);
     assert!(
         (a - a_ref).abs() < 1e-2 * a_ref,
