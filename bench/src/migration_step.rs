@@ -4,7 +4,7 @@
 //!    in the default disc for `t_end` yr; its final a against f_mig, relative to the finest
 //!    f_mig run (the f_mig → 0 limit). Cases: a planet migrating freely (no zero-torque point
 //!    on its way) and one that runs into a zero-torque point. `off` is the step without any
-//!    migration limit (the code before F18).
+//!    migration limit (1e4-yr steps; since F19 still with the two-stage update).
 //! 2. Cost. Formation runs with growth on (the `bench formation` 10-embryo system with the
 //!    thesis placement, and the first two compact-ensemble systems) to `t_end`: thread CPU
 //!    time and formation steps against f_mig.

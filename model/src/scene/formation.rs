@@ -43,7 +43,7 @@
 //! `detection_radius` (`"core_density"`, the default: r_c (m_t/m_c)^{1/3} [E17 (4.4)];
 //! `"capture"`: the planetesimal capture radius while detached); `[steps]` `dt_min`,
 //! `dt_max`, `encounter_dt` (yr), `rel_change`, `encounter_hill`, `f_mig` (largest step as a
-//! fraction of |τ_a|, default 1/400); `[[embryo]]` `name` (default `e<k>`), `mass` (M⊕, 0.0123),
+//! fraction of |τ_a|, default 1/50); `[[embryo]]` `name` (default `e<k>`), `mass` (M⊕, 0.0123),
 //! `e`, `inc`, `Omega`, `omega`, `M` (degrees); `[sph]` the SPH hand-off policy
 //! ([`crate::impact::SphPolicy`]: `mode` off | record | resolve, `min_total_mass`, `gamma_min`,
 //! `max_envelope_fraction`, `particles`, `duration`, `max_jobs`, ...).

@@ -31,7 +31,7 @@ mod tests;
 pub mod tracks;
 
 use crate::collision::CollisionModel;
-use crate::disc::{Disc, DiscParams, Forcing, Taken};
+use crate::disc::{Disc, DiscParams, Forcing};
 use crate::impact::{ImpactRequest, Resolution, SphHandOff, SphPolicy};
 use crate::migration;
 use crate::nbody::elements::{self, Elements};
@@ -452,9 +452,10 @@ impl SystemRun {
                 &mut self.timing,
             )?,
             Some(disc) => {
+                // The whole step in the disc's own sub-steps (one `step_until` call takes only
+                // one of them, which left the disc behind the run's time).
                 let start = Instant::now();
-                let mut taken = Taken::default();
-                disc.step_until(self.t + dt, &Forcing::default(), &mut taken);
+                disc.advance(dt, &Forcing::default());
                 self.timing.disc += start.elapsed().as_secs_f64();
                 dt
             }

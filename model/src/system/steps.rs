@@ -40,9 +40,10 @@ pub struct StepControl {
     pub f_mig: f64,
 }
 
-/// Default f_mig: the coarsest fraction of those measured whose final a is within 1 % of the
-/// f_mig → 0 limit in every case of the convergence measurement of decision F18.
-pub const DEFAULT_F_MIG: f64 = 1.0 / 400.0;
+/// Default f_mig: with the two-stage update of decision F19, the coarsest fraction of those
+/// measured at which, and at every finer one, the final a is within 1 % of the f_mig → 0
+/// limit in every case of the convergence measurement (F18, F19: 0.03–0.15 % at 1/50).
+pub const DEFAULT_F_MIG: f64 = 1.0 / 50.0;
 
 fn default_f_mig() -> f64 {
     DEFAULT_F_MIG

@@ -545,8 +545,8 @@ fn nbody_radii_follow_the_detection_radius() {
 
 /// Migration limits the formation step (F18). A 10 M⊕ planet of fixed mass from 3 AU in the
 /// default disc (on the thermal table its torque takes it outward, to 4.97 AU at 5e4 yr): with
-/// the default f_mig its final a is within 1 % of a run with f_mig = 1/1600 (measured 0.043 %
-/// at 1/400). Before F18 the step was 1e4 yr with τ_a frozen over it (2.6 % off).
+/// the default f_mig its final a is within 1 % of a run with f_mig = 1/1600 (measured 0.03 %
+/// at 1/50). Before F18 the step was 1e4 yr with τ_a frozen over it (2.6 % off).
 #[test]
 fn migration_limits_the_formation_step() {
     let run_with = |f_mig: f64| {
@@ -571,17 +571,19 @@ fn migration_limits_the_formation_step() {
 
 /// F19: the step's migration update is second order (Heun: the mean of the rates at the
 /// start and at the predicted end) and the step is halved while the two stages' Δ ln a differ
-/// by more than f_mig². A 10 M⊕ planet of fixed mass from 1 AU, next to a zero-torque point
-/// of the default disc (0.974 AU at 5e4 yr, with an outer one near 1.5 AU that coarse steps
-/// jump to): at f_mig = 1/200 its final a is within 1 % of the f_mig = 1/1600 run (measured
-/// 0.11 %). With the frozen start-of-step τ_a and the sign-only halving of F18 it ended at
-/// 1.0654 AU against 0.9720 AU (9.6 % off).
+/// by more than f_mig². At the default f_mig (1/50) the final a is within 1 % of the
+/// f_mig = 1/1600 run for a 20 M⊕ free migrator from 3 AU over 2e4 yr (measured 0.03 %) and
+/// for a 10 M⊕ planet from 1 AU next to a zero-torque point (0.974 AU at 5e4 yr, with an
+/// outer one near 1.5 AU that coarse steps jump to; measured 0.15 %). Main's update (τ_a of
+/// the step's start, sign-only halving) at 1/50: 1.13 % and 60.8 % off (the second also
+/// left the disc behind, see `the_disc_keeps_the_run_s_time_without_growth`); with only the
+/// disc fixed, 2.1 % and 5.1 %.
 #[test]
 fn the_migration_update_is_second_order_and_error_controlled() {
-    let run_with = |f_mig: f64| {
-        let mut em = embryo("p", 1.0, 0.0);
-        em.mass = 10.0;
-        let mut cfg = config(5e4, vec![em]);
+    let run_with = |mass: f64, a0: f64, t_end: f64, f_mig: f64| {
+        let mut em = embryo("p", a0, 0.0);
+        em.mass = mass;
+        let mut cfg = config(t_end, vec![em]);
         cfg.physics.solid_accretion = false;
         cfg.physics.gas_accretion = false;
         cfg.physics.collisions = false;
@@ -590,10 +592,33 @@ fn the_migration_update_is_second_order_and_error_controlled() {
         run_to_end(&mut run, 1_000_000);
         (run.records()[0].a, run.steps())
     };
-    let (a, steps) = run_with(1.0 / 200.0);
-    let (a_ref, steps_ref) = run_with(1.0 / 1600.0);
+    for (mass, a0, t_end) in [(20.0, 3.0, 2e4), (10.0, 1.0, 5e4)] {
+        let (a, steps) = run_with(mass, a0, t_end, StepControl::default().f_mig);
+        let (a_ref, steps_ref) = run_with(mass, a0, t_end, 1.0 / 1600.0);
+        assert!(
+            (a - a_ref).abs() < 1e-2 * a_ref,
+            "{mass} M_earth from {a0} AU: a = {a} AU in {steps} steps, reference {a_ref} AU in {steps_ref} steps"
+        );
+    }
+}
+
+/// Without growth the disc advances over the whole formation step in its own sub-steps, so
+/// its time is the run's (before, one disc sub-step per formation step: after 2e4 yr of a
+/// lone migrator's 1e4-yr steps the disc had reached only a fraction of it).
+#[test]
+fn the_disc_keeps_the_run_s_time_without_growth() {
+    let mut em = embryo("p", 3.0, 0.0);
+    em.mass = 20.0;
+    let mut cfg = config(2e4, vec![em]);
+    cfg.physics.solid_accretion = false;
+    cfg.physics.gas_accretion = false;
+    cfg.steps.f_mig = f64::INFINITY;
+    let mut run = SystemRun::new(cfg).unwrap();
+    run_to_end(&mut run, 1_000_000);
+    let t_disc = run.disc.as_ref().unwrap().time();
     assert!(
-        (a - a_ref).abs() < 1e-2 * a_ref,
-        "a = {a} AU in {steps} steps, reference {a_ref} AU in {steps_ref} steps"
+        (t_disc - run.time()).abs() < 1e-9 * run.time(),
+        "disc at {t_disc} yr, run at {} yr",
+        run.time()
     );
 }
