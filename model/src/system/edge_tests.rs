@@ -258,6 +258,9 @@ fn a_planet_in_the_taper_zone_is_not_pinned_by_the_untapered_torque() {
     let untapered_steps = 2000.0 / (f_mig * tau.abs()).max(dt_min);
     while !run.advance(100_000).unwrap().done {}
     let r = &run.records()[0];
+    // τ_a is inward from r_in to beyond 0.114 AU here, so the planet may not move outward.
+    // With short steps it did (main: 0.111 AU after 2000 yr of 10-yr steps; the untapered
+    // limit with F19: 0.104 AU), a per-step drift in the taper zone not traced here.
     assert!(r.a >= r_in && r.a <= a0 * (1.0 + 1e-9), "{r:?}");
     assert!(
         (run.steps() as f64) < 0.25 * untapered_steps,

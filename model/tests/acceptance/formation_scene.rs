@@ -186,7 +186,7 @@ fn detection_radius_and_f_mig_reach_the_config_and_the_result() {
         text.contains("detection_radius = \"core_density\""),
         "{text}"
     );
-    assert!(text.contains("f_mig = 0.0025"), "{text}");
+    assert!(text.contains("f_mig = 0.02"), "{text}");
     let capture = EXAMPLE.replace(
         "integrator = \"hybrid\"",
         "integrator = \"hybrid\"\ndetection_radius = \"capture\"",
