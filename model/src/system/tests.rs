@@ -543,26 +543,29 @@ fn nbody_radii_follow_the_detection_radius() {
     assert_eq!(run.result().detection_radius, DetectionRadius::CoreDensity);
 }
 
+/// One planet of fixed mass (M⊕) from `a0` (AU), migrating alone to `t_end` (yr) at `f_mig`:
+/// its final a (AU) and the formation steps taken.
+fn migrate_alone(mass: f64, a0: f64, t_end: f64, f_mig: f64) -> (f64, u64) {
+    let mut em = embryo("p", a0, 0.0);
+    em.mass = mass;
+    let mut cfg = config(t_end, vec![em]);
+    cfg.physics.solid_accretion = false;
+    cfg.physics.gas_accretion = false;
+    cfg.physics.collisions = false;
+    cfg.steps.f_mig = f_mig;
+    let mut run = SystemRun::new(cfg).unwrap();
+    run_to_end(&mut run, 1_000_000);
+    (run.records()[0].a, run.steps())
+}
+
 /// Migration limits the formation step (F18). A 10 M⊕ planet of fixed mass from 3 AU in the
 /// default disc (on the thermal table its torque takes it outward, to 4.97 AU at 5e4 yr): with
 /// the default f_mig its final a is within 1 % of a run with f_mig = 1/1600 (measured 0.03 %
 /// at 1/50). Before F18 the step was 1e4 yr with τ_a frozen over it (2.6 % off).
 #[test]
 fn migration_limits_the_formation_step() {
-    let run_with = |f_mig: f64| {
-        let mut em = embryo("p", 3.0, 0.0);
-        em.mass = 10.0;
-        let mut cfg = config(5e4, vec![em]);
-        cfg.physics.solid_accretion = false;
-        cfg.physics.gas_accretion = false;
-        cfg.physics.collisions = false;
-        cfg.steps.f_mig = f_mig;
-        let mut run = SystemRun::new(cfg).unwrap();
-        run_to_end(&mut run, 1_000_000);
-        (run.records()[0].a, run.steps())
-    };
-    let (a, steps) = run_with(StepControl::default().f_mig);
-    let (a_ref, steps_ref) = run_with(1.0 / 1600.0);
+    let (a, steps) = migrate_alone(10.0, 3.0, 5e4, StepControl::default().f_mig);
+    let (a_ref, steps_ref) = migrate_alone(10.0, 3.0, 5e4, 1.0 / 1600.0);
     assert!(
         (a - a_ref).abs() < 1e-2 * a_ref,
         "a = {a} AU in {steps} steps, reference {a_ref} AU in {steps_ref} steps"
@@ -580,21 +583,9 @@ fn migration_limits_the_formation_step() {
 /// disc fixed, 2.1 % and 5.1 %.
 #[test]
 fn the_migration_update_is_second_order_and_error_controlled() {
-    let run_with = |mass: f64, a0: f64, t_end: f64, f_mig: f64| {
-        let mut em = embryo("p", a0, 0.0);
-        em.mass = mass;
-        let mut cfg = config(t_end, vec![em]);
-        cfg.physics.solid_accretion = false;
-        cfg.physics.gas_accretion = false;
-        cfg.physics.collisions = false;
-        cfg.steps.f_mig = f_mig;
-        let mut run = SystemRun::new(cfg).unwrap();
-        run_to_end(&mut run, 1_000_000);
-        (run.records()[0].a, run.steps())
-    };
     for (mass, a0, t_end) in [(20.0, 3.0, 2e4), (10.0, 1.0, 5e4)] {
-        let (a, steps) = run_with(mass, a0, t_end, StepControl::default().f_mig);
-        let (a_ref, steps_ref) = run_with(mass, a0, t_end, 1.0 / 1600.0);
+        let (a, steps) = migrate_alone(mass, a0, t_end, StepControl::default().f_mig);
+        let (a_ref, steps_ref) = migrate_alone(mass, a0, t_end, 1.0 / 1600.0);
         assert!(
             (a - a_ref).abs() < 1e-2 * a_ref,
             "{mass} M_earth from {a0} AU: a = {a} AU in {steps} steps, reference {a_ref} AU in {steps_ref} steps"
