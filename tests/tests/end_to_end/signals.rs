@@ -38,6 +38,22 @@ fn job_state(db: &str) -> String {
         .to_string()
 }
 
+/// A worker with a 2 s lease and a checkpoint every 300 ms, exiting after `idle` without work.
+fn short_lease_worker(dir: &Path, db: &str, idle: &str) -> Worker {
+    Worker::spawn(
+        dir,
+        db,
+        &[
+            "--lease",
+            "2s",
+            "--checkpoint-every",
+            "300ms",
+            "--idle-exit",
+            idle,
+        ],
+    )
+}
+
 fn events(db: &str) -> Vec<String> {
     query(db, "SELECT event FROM job_events ORDER BY id")
         .iter()
@@ -51,18 +67,7 @@ fn kill_9_then_lease_reclaim_gives_byte_identical_result() {
     let dir = scratch("kill9");
     let db = format!("sqlite:{}", dir.join("pop.db").display());
     let reference = one_long_job(&dir, &db, 4.0);
-    let mut a = Worker::spawn(
-        &dir,
-        &db,
-        &[
-            "--lease",
-            "2s",
-            "--checkpoint-every",
-            "300ms",
-            "--idle-exit",
-            "1s",
-        ],
-    );
+    let mut a = short_lease_worker(&dir, &db, "1s");
     wait_for("a checkpoint", Duration::from_secs(30), || {
         (checkpoints(&db) >= 2).then_some(())
     });
@@ -74,18 +79,7 @@ fn kill_9_then_lease_reclaim_gives_byte_identical_result() {
         "the dead worker still holds the lease"
     );
     // A new worker reclaims the job once the lease has expired and resumes the checkpoint.
-    let mut b = Worker::spawn(
-        &dir,
-        &db,
-        &[
-            "--lease",
-            "2s",
-            "--checkpoint-every",
-            "300ms",
-            "--idle-exit",
-            "3s",
-        ],
-    );
+    let mut b = short_lease_worker(&dir, &db, "3s");
     let code = b
         .wait_timeout(Duration::from_secs(90))
         .expect("worker b exits");
@@ -260,34 +254,12 @@ fn stale_lease_completion_is_rejected_after_sigstop() {
     let dir = scratch("stale");
     let db = format!("sqlite:{}", dir.join("pop.db").display());
     let reference = one_long_job(&dir, &db, 2.0);
-    let mut a = Worker::spawn(
-        &dir,
-        &db,
-        &[
-            "--lease",
-            "2s",
-            "--checkpoint-every",
-            "300ms",
-            "--idle-exit",
-            "1s",
-        ],
-    );
+    let mut a = short_lease_worker(&dir, &db, "1s");
     wait_for("a checkpoint", Duration::from_secs(30), || {
         (checkpoints(&db) >= 1).then_some(())
     });
     a.signal("STOP"); // presumed dead: no heartbeats
-    let mut b = Worker::spawn(
-        &dir,
-        &db,
-        &[
-            "--lease",
-            "2s",
-            "--checkpoint-every",
-            "300ms",
-            "--idle-exit",
-            "2s",
-        ],
-    );
+    let mut b = short_lease_worker(&dir, &db, "2s");
     assert_eq!(
         b.wait_timeout(Duration::from_secs(90)).expect("b exits"),
         Some(0),
